@@ -1,6 +1,7 @@
 // armtrack-bench-dds: publish -> receive latency of ImuSample between two processes on loopback, at
 // 100 Hz and 1 kHz, beside Cyclone's own ddsperf ping/pong at the same rate and sample size measured
-// in the same invocation (ddsperf one-way = half its round trip). Exits 1 when armtrack's median is
+// in the same invocation (ddsperf prints one-way = half its round trip, both sides on waitsets, as
+// here). Exits 1 when armtrack's median is
 // more than 1.5x ddsperf's at either rate. Usage: armtrack-bench-dds [SECONDS_PER_ROUND [ROUNDS]].
 //
 // armtrack's one-way latency is measured directly: receipt time minus the sample's source timestamp,
@@ -197,7 +198,8 @@ std::string run_capture(const std::string& cmd) {
 }
 
 // ddsperf prints one line per second: "... size N mean Xus min Xus 50% Xus 90% Xus 99% Xus max ...".
-// The figure is the median over those seconds of each statistic, halved (round trip -> one way).
+// Those are one-way figures already: ddsperf records half of each round trip (process_pong in
+// ddsperf.c), so they are not halved again. The figure is the median over those seconds.
 Stats measure_ddsperf(double rate_hz, int seconds, size_t size) {
   const std::string rate = std::to_string(static_cast<int>(rate_hz)) + "Hz";
   armtrack::testing::Process pong(
@@ -211,8 +213,8 @@ Stats measure_ddsperf(double rate_hz, int seconds, size_t size) {
   std::regex line(R"(size \d+ mean [0-9.]+us min [0-9.]+us 50% ([0-9.]+)us 90% [0-9.]+us 99% ([0-9.]+)us)");
   std::vector<double> p50, p99;
   for (auto it = std::sregex_iterator(out.begin(), out.end(), line); it != std::sregex_iterator(); ++it) {
-    p50.push_back(std::stod((*it)[1]) / 2);
-    p99.push_back(std::stod((*it)[2]) / 2);
+    p50.push_back(std::stod((*it)[1]));
+    p99.push_back(std::stod((*it)[2]));
   }
   if (p50.size() > 1) {  // the first second includes discovery
     p50.erase(p50.begin());

@@ -1,8 +1,10 @@
 // armtrack-bench-live: the live system's figures, in one run.
 //  1. End-to-end latency from IMU sample publication (its DDS source timestamp, carried in
 //     ArmState.t_input_source_ns) to ArmState receipt here, with the IMU/detection publisher, the
-//     fusion node and this receiver in separate processes on loopback, at 100 Hz. Printed beside
-//     ddsperf ping/pong at 100 Hz measured in the same run (one way = half its round trip).
+//     fusion node and this receiver in separate processes on loopback, at 100 Hz: two DDS hops.
+//     Receipt in a DATA_AVAILABLE listener, as the fusion node receives by default; the same with
+//     waitsets (fusion-node --receive waitset) beside. Printed beside ddsperf ping/pong at 100 Hz
+//     measured in the same run: one hop (ddsperf prints half its round trip).
 //     Targets: median <= 200 us, p99 <= 2 ms.
 //  2. Sustained load: one fusion process serving N (50) simulated patients at full rate (100 IMU +
 //     25 detections per second each): arm-state rate per patient, deadline misses on its outputs
@@ -10,6 +12,7 @@
 //     Target: no deadline missed.
 // Exits 1 when a target is missed.
 #include <armtrack/dds/clock.hpp>
+#include <armtrack/dds/listener.hpp>
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/live/health.hpp>
 #include <armtrack/live/options.hpp>
@@ -27,6 +30,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <regex>
 #include <thread>
 
@@ -59,8 +63,10 @@ std::string run_capture(const std::string& cmd) {
   return out;
 }
 
-/// ddsperf ping 100Hz against a pong process: the median over its per-second reports of the 50 %
-/// and 99 % round-trip figures, halved.
+/// ddsperf ping 100Hz against a pong process (both in ddsperf's default listener mode): the median
+/// over its per-second reports of the 50 % and 99 % figures. ddsperf reports one-way latency
+/// already: it records half of each round trip (process_pong in ddsperf.c), so they are not halved
+/// again here.
 Figures ddsperf(double seconds) {
   live::Child pong("ddsperf-pong",
                    {"/usr/bin/ddsperf", "-D", std::to_string(static_cast<int>(seconds) + 4), "pong"},
@@ -73,9 +79,9 @@ Figures ddsperf(double seconds) {
       R"(mean [0-9.]+us min [0-9.]+us 50% ([0-9.]+)us 90% [0-9.]+us 99% ([0-9.]+)us max ([0-9.]+)us)");
   std::vector<double> p50, p99, mx;
   for (auto it = std::sregex_iterator(out.begin(), out.end(), line); it != std::sregex_iterator(); ++it) {
-    p50.push_back(std::stod((*it)[1]) / 2);
-    p99.push_back(std::stod((*it)[2]) / 2);
-    mx.push_back(std::stod((*it)[3]) / 2);
+    p50.push_back(std::stod((*it)[1]));
+    p99.push_back(std::stod((*it)[2]));
+    mx.push_back(std::stod((*it)[3]));
   }
   Figures f;
   if (p50.size() > 1) {  // the first report includes discovery
@@ -109,50 +115,88 @@ struct LoadResult {
   bool fusion_alive = true;
 };
 
+/// How the fusion node and this receiver take samples (fusion-node --receive): listener (default,
+/// on Cyclone's receive thread) or waitset (a hand-over to the application's thread per hop).
+enum class Receive { kListener, kWaitset };
+const char* name(Receive r) { return r == Receive::kListener ? "listener" : "waitset"; }
+
+/// The ArmState receiver: takes and timestamps every sample when it is delivered (in a listener or
+/// after a waitset wake-up), counting only while `measuring`.
+struct Receiver {
+  explicit Receiver(dds::Reader<armtrack_msg_ArmState>& r) : reader(r) {}
+  void take() {
+    const std::lock_guard lock(mutex);
+    got.clear();
+    while (reader.take(got, 512) > 0) {
+    }
+    const int64_t now = dds::now_ns();
+    if (!measuring) return;
+    for (const auto& s : got) {
+      if (!s.info.valid_data) continue;
+      lat.add(static_cast<double>(now - s.data.t_input_source_ns) * 1e-3);
+      ++per_patient[s.data.patient_id];
+    }
+  }
+  dds::Reader<armtrack_msg_ArmState>& reader;
+  std::mutex mutex;
+  bool measuring = false;
+  live::LatencyStats lat{1 << 21};
+  std::map<std::string, uint64_t> per_patient;
+  std::vector<dds::Sample<armtrack_msg_ArmState>> got;
+};
+
 /// Runs feed + fusion node for `patients`, measures `seconds` after a warm-up.
-LoadResult run(const std::string& sim, const std::string& prefix, int64_t patients, double seconds) {
+LoadResult run(const std::string& sim, const std::string& prefix, int64_t patients, double seconds,
+               Receive receive) {
   LoadResult r;
   const std::string list = patient_list(prefix, patients);
   dds::Participant p;
   auto topic = qos::make_topic<armtrack_msg_ArmState>(p);
   dds::Subscriber sub(p, qos::partition_qos("patient." + prefix + "*"));
   auto reader = qos::make_reader(sub, topic);
+  Receiver rx(reader);
   dds::WaitSet ws(p);
   dds::ReadCondition cond(reader);
-  ws.attach(cond, 1);
+  dds::Listener listener([&rx](dds_entity_t) { rx.take(); });
+  if (receive == Receive::kListener)
+    reader.set_listener(listener.get());
+  else
+    ws.attach(cond, 1);
   const std::string logs = sim + "/..";
-  live::Child fusion("fusion", {bin("fusion-node"), "--patients", list}, logs + "/" + prefix + "-fusion.log");
+  live::Child fusion("fusion", {bin("fusion-node"), "--patients", list, "--receive", name(receive)},
+                     logs + "/" + prefix + "-fusion.log");
   std::this_thread::sleep_for(1s);
   live::Child feed("feed",
                    {bin("live-feed"), "--session", sim, "--patients", list, "--open-session", "--imu",
                     "--detections", "--lead", "1.5", "--duration", std::to_string(seconds + 8)},
                    logs + "/" + prefix + "-feed.log");
-  live::LatencyStats lat(1 << 21);
-  std::vector<dds::Sample<armtrack_msg_ArmState>> got;
   // Warm-up: discovery, session pick-up, the filters' first fixes and initialisation windows.
-  const auto warm_end = Clock::now() + 5s;
-  while (Clock::now() < warm_end) {
-    ws.wait(20ms);
-    got.clear();
-    while (reader.take(got, 512) > 0) {
+  auto wait_until = [&](Clock::time_point end) {
+    while (Clock::now() < end) {
+      if (receive == Receive::kListener) {
+        std::this_thread::sleep_for(20ms);
+      } else {
+        ws.wait(20ms);
+        rx.take();
+      }
     }
-  }
+  };
+  wait_until(Clock::now() + 5s);
   const uint64_t dl0 = reader.requested_deadline_missed().total_count;
   const double cpu0 = fusion.cpu_seconds();
   const auto t0 = Clock::now();
-  const auto end = t0 + std::chrono::duration<double>(seconds);
-  while (Clock::now() < end) {
-    ws.wait(20ms);
-    got.clear();
-    while (reader.take(got, 512) > 0) {
-    }
-    const int64_t now = dds::now_ns();
-    for (const auto& s : got) {
-      if (!s.info.valid_data) continue;
-      lat.add(static_cast<double>(now - s.data.t_input_source_ns) * 1e-3);
-      ++r.per_patient[s.data.patient_id];
-    }
+  {
+    const std::lock_guard lock(rx.mutex);
+    rx.measuring = true;
   }
+  wait_until(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds)));
+  {
+    const std::lock_guard lock(rx.mutex);
+    rx.measuring = false;
+  }
+  reader.set_listener(nullptr);
+  const auto& lat = rx.lat;
+  r.per_patient = rx.per_patient;
   r.window_s = std::chrono::duration<double>(Clock::now() - t0).count();
   r.fusion_cpu_s = fusion.cpu_seconds() - cpu0;
   r.deadline_missed = reader.requested_deadline_missed().total_count - dl0;
@@ -193,20 +237,23 @@ int main(int argc, char** argv) {
   }
   const std::string tag = std::to_string(::getpid());
   std::printf("armtrack-bench-live: loopback, separate processes (feed -> fusion node -> this receiver)\n");
-  const LoadResult one = run(sim, "BL" + tag + "x", 1, o.seconds);
+  const LoadResult one = run(sim, "BL" + tag + "x", 1, o.seconds, Receive::kListener);
+  const LoadResult one_ws = run(sim, "BL" + tag + "w", 1, o.seconds, Receive::kWaitset);
   const Figures perf = o.ddsperf ? ddsperf(o.seconds) : Figures{};
   std::printf(
       "\n1. latency IMU publication -> ArmState receipt, 1 patient at 100 Hz, %zu states over %.0f s\n",
       one.latency.n, one.window_s);
   std::printf("   %-34s %10s %10s %10s\n", "", "median us", "p99 us", "max us");
   std::printf("   %-34s %10.1f %10.1f %10.1f   target median <= 200, p99 <= 2000\n",
-              "armtrack (through the fusion node)", one.latency.p50_us, one.latency.p99_us,
+              "armtrack, listeners (the default)", one.latency.p50_us, one.latency.p99_us,
               one.latency.max_us);
-  std::printf("   %-34s %10.1f %10.1f %10.1f   (same run, one way = half the round trip)\n",
+  std::printf("   %-34s %10.1f %10.1f %10.1f   (--receive waitset: a thread hand-over per hop)\n",
+              "armtrack, waitsets", one_ws.latency.p50_us, one_ws.latency.p99_us, one_ws.latency.max_us);
+  std::printf("   %-34s %10.1f %10.1f %10.1f   (same run, ONE hop; ddsperf prints half its round trip)\n",
               "ddsperf ping 100Hz / pong", perf.p50_us, perf.p99_us, perf.max_us);
   const bool latency_ok = one.latency.n > 0 && one.latency.p50_us <= 200.0 && one.latency.p99_us <= 2000.0;
 
-  const LoadResult load = run(sim, "BL" + tag + "p", o.patients, o.load_seconds);
+  const LoadResult load = run(sim, "BL" + tag + "p", o.patients, o.load_seconds, Receive::kListener);
   uint64_t min_n = UINT64_MAX, total = 0;
   for (int64_t i = 1; i <= o.patients; ++i) {
     const auto it = load.per_patient.find("BL" + tag + "p" + std::to_string(i));

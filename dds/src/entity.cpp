@@ -3,6 +3,7 @@
 #include <armtrack/dds/waitset.hpp>
 
 #include <string>
+#include <utility>
 
 namespace armtrack::dds {
 
@@ -29,6 +30,10 @@ void Entity::reset() noexcept {
 
 void Entity::set_status_mask(uint32_t mask) const {
   check(dds_set_status_mask(handle_, mask), "dds_set_status_mask");
+}
+
+void Entity::set_listener(const dds_listener_t* listener) const {
+  check(dds_set_listener(handle_, listener), "dds_set_listener");
 }
 
 Participant::Participant(dds_domainid_t domain, const Qos* qos)
@@ -95,6 +100,14 @@ Listener::Listener() : listener_(dds_create_listener(this)) {
                                   if (self(arg)->on_subscription_matched)
                                     self(arg)->on_subscription_matched(r, s);
                                 });
+}
+
+Listener::Listener(std::function<void(dds_entity_t reader)> data_available)
+    : on_data_available(std::move(data_available)), listener_(dds_create_listener(this)) {
+  // Only DATA_AVAILABLE: the other statuses stay with their status conditions and get_*_status.
+  dds_lset_data_available(listener_, [](dds_entity_t r, void* arg) {
+    if (self(arg)->on_data_available) self(arg)->on_data_available(r);
+  });
 }
 
 Listener::~Listener() { dds_delete_listener(listener_); }

@@ -18,12 +18,13 @@ using namespace std::chrono_literals;
 namespace {
 
 struct NodeOptions {
-  std::string patients;         // comma-separated patient codes
-  bool all = false;             // serve every patient that opens a session
-  bool playback = false;        // the playback partitions instead of the live ones
-  std::string node = "fusion";  // NodeHealth.node
-  double health_period = 1.0;   // s
-  double duration = 0.0;        // s; 0 = until SIGINT/SIGTERM
+  std::string patients;              // comma-separated patient codes
+  bool all = false;                  // serve every patient that opens a session
+  bool playback = false;             // the playback partitions instead of the live ones
+  std::string node = "fusion";       // NodeHealth.node
+  double health_period = 1.0;        // s
+  double duration = 0.0;             // s; 0 = until SIGINT/SIGTERM
+  std::string receive = "listener";  // listener | waitset
   live::FusionOptions fusion;
 };
 
@@ -41,6 +42,9 @@ live::ParseStatus parse(int argc, char** argv, NodeOptions& o) {
   opts.add("node", o.node, "node name in NodeHealth");
   opts.add("health-period", o.health_period, "seconds between NodeHealth reports");
   opts.add("duration", o.duration, "seconds to run; 0 = until SIGINT/SIGTERM");
+  opts.add("receive", o.receive,
+           "listener (samples processed on Cyclone's receive thread, lowest latency) or waitset "
+           "(on the node's own thread)");
   opts.add("method", o.fusion.method,
            "auto (ekf-lm forearm IMU, deterministic upper-arm IMU), ekf-lm, ekf, inertial, deterministic");
   opts.add("history", o.fusion.history_s, "how late a detection may arrive and still be fused, s");
@@ -57,6 +61,11 @@ live::ParseStatus parse(int argc, char** argv, NodeOptions& o) {
   if (st != live::ParseStatus::kRun) return st;
   if (o.patients.empty() && !o.all) {
     std::fprintf(stderr, "armtrack-fusion-node: give --patients P1[,P2...] or --all\n");
+    return live::ParseStatus::kError;
+  }
+  if (o.receive != "listener" && o.receive != "waitset") {
+    std::fprintf(stderr, "armtrack-fusion-node: --receive: expected listener or waitset, got '%s'\n",
+                 o.receive.c_str());
     return live::ParseStatus::kError;
   }
   if (!o.fusion.method.empty() && o.fusion.method != "auto" && !live::parse_method(o.fusion.method)) {
@@ -87,7 +96,11 @@ class Node {
         discovery_sub_(participant_,
                        qos::partition_qos(o.playback ? "playback.*" : qos::kAllPatientsPartition)),
         discovery_(qos::make_reader(discovery_sub_, topics_.session)),
-        discovery_cond_(discovery_) {
+        discovery_cond_(discovery_),
+        never_(participant_) {
+    // With listeners and a fixed patient list nothing else is attached, and Cyclone returns at once
+    // from a wait on an empty waitset: the never-set guard keeps the 20 ms wait a wait.
+    ws_.attach(never_, kNeverToken);
     for (const auto& p : live::split_list(o.patients)) add(p);
     if (o.all) ws_.attach(discovery_cond_, kDiscoveryToken);
   }
@@ -100,7 +113,7 @@ class Node {
       for (const auto token : ws_.wait(20ms)) {
         if (token == kDiscoveryToken)
           discover();
-        else
+        else if (token != kNeverToken)
           channels_[static_cast<size_t>(token / 4)]->service();
       }
       const auto now = std::chrono::steady_clock::now();
@@ -115,7 +128,9 @@ class Node {
     }
   }
 
+  /// Stops every patient's processing (listeners included) and prints what each did.
   void summary() const {
+    for (const auto& c : channels_) c->stop_receiving();
     for (const auto& c : channels_) {
       const auto& f = c->fusion();
       std::fprintf(
@@ -130,13 +145,15 @@ class Node {
 
  private:
   static constexpr dds_attach_t kDiscoveryToken = -1;
+  static constexpr dds_attach_t kNeverToken = -2;
 
   void add(const std::string& patient) {
     if (index_.count(patient)) return;
     index_[patient] = channels_.size();
     channels_.push_back(std::make_unique<fusion_node::PatientChannel>(
         participant_, topics_, patient, partition_of(o_, patient), o_.fusion, ws_,
-        static_cast<dds_attach_t>(channels_.size() * 4)));
+        static_cast<dds_attach_t>(channels_.size() * 4),
+        o_.receive == "waitset" ? fusion_node::Receive::kWaitset : fusion_node::Receive::kListener));
     std::fprintf(stderr, "fusion-node: serving patient %s on partition %s\n", patient.c_str(),
                  partition_of(o_, patient).c_str());
   }
@@ -158,6 +175,7 @@ class Node {
   dds::Subscriber discovery_sub_;
   dds::Reader<armtrack_msg_SessionInfo> discovery_;
   dds::ReadCondition discovery_cond_;
+  dds::GuardCondition never_;
   std::vector<dds::Sample<armtrack_msg_SessionInfo>> found_;
   std::vector<std::unique_ptr<fusion_node::PatientChannel>> channels_;
   std::map<std::string, size_t> index_;

@@ -8,7 +8,7 @@ namespace armtrack::fusion_node {
 
 PatientChannel::PatientChannel(const dds::Participant& p, const Topics& topics, const std::string& patient,
                                const std::string& partition, const live::FusionOptions& options,
-                               const dds::WaitSet& ws, dds_attach_t token_base)
+                               const dds::WaitSet& ws, dds_attach_t token_base, Receive receive)
     : patient_(patient),
       sub_(p, qos::partition_qos(partition)),
       pub_(p, qos::partition_qos(partition)),
@@ -21,12 +21,33 @@ PatientChannel::PatientChannel(const dds::Participant& p, const Topics& topics, 
       arm_writer_(qos::make_writer(pub_, topics.arm_state)),
       health_writer_(qos::make_writer(pub_, topics.health)),
       fusion_(patient, options) {
-  ws.attach(session_cond_, token_base + 0);
-  ws.attach(det_cond_, token_base + 1);
-  ws.attach(imu_cond_, token_base + 2);
+  if (receive == Receive::kWaitset) {
+    ws.attach(session_cond_, token_base + 0);
+    ws.attach(det_cond_, token_base + 1);
+    ws.attach(imu_cond_, token_base + 2);
+    return;
+  }
+  // Installed once every member exists; then what arrived before it is taken at once.
+  listener_ = std::make_unique<dds::Listener>([this](dds_entity_t) { service(); });
+  session_reader_.set_listener(listener_->get());
+  det_reader_.set_listener(listener_->get());
+  imu_reader_.set_listener(listener_->get());
+  service();
+}
+
+PatientChannel::~PatientChannel() { stop_receiving(); }
+
+void PatientChannel::stop_receiving() {
+  if (!listener_) return;
+  // Not under mutex_: a callback in progress may be waiting for it, and set_listener waits for it.
+  imu_reader_.set_listener(nullptr);
+  det_reader_.set_listener(nullptr);
+  session_reader_.set_listener(nullptr);
+  listener_.reset();
 }
 
 void PatientChannel::service() {
+  const std::lock_guard lock(mutex_);
   take_sessions();
   take_detections();
   take_imu();
@@ -86,12 +107,14 @@ live::ReaderStatus status_of(const dds::Reader<T>& r) {
 }  // namespace
 
 void PatientChannel::poll_status() {
+  const std::lock_guard lock(mutex_);
   fusion_.set_imu_status(status_of(imu_reader_));
   fusion_.set_detection_status(status_of(det_reader_));
   fusion_.set_arm_state_matched(arm_writer_.publication_matched().current_count);
 }
 
 void PatientChannel::publish_health(const std::string& node) {
+  const std::lock_guard lock(mutex_);
   for (const auto& h : fusion_.health(node, dds::now_ns())) health_writer_.write(h);
 }
 

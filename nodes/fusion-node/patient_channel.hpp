@@ -1,10 +1,13 @@
 #pragma once
 // The DDS side of one patient in the fusion node: readers of ImuSample, Detection and SessionInfo
 // and writers of ArmState and NodeHealth on the patient's partition, around a live::PatientFusion.
+#include <armtrack/dds/listener.hpp>
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/live/fusion.hpp>
 #include <armtrack/qos/topics.hpp>
 
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -25,18 +28,30 @@ struct Topics {
   dds::Topic<armtrack_msg_NodeHealth> health;
 };
 
+/// How samples reach the fusion: on Cyclone's receive thread (a DATA_AVAILABLE listener, the
+/// default: one thread hand-over less per sample) or on the node's thread through its waitset.
+enum class Receive { kListener, kWaitset };
+
 class PatientChannel {
  public:
-  /// Attaches the read conditions to `ws` with tokens base+0 (session), +1 (detection), +2 (imu).
+  /// kWaitset: attaches the read conditions to `ws` with tokens base+0 (session), +1 (detection),
+  /// +2 (imu). kListener: installs a DATA_AVAILABLE listener on the three readers instead.
   PatientChannel(const dds::Participant& p, const Topics& topics, const std::string& patient,
                  const std::string& partition, const live::FusionOptions& options, const dds::WaitSet& ws,
-                 dds_attach_t token_base);
+                 dds_attach_t token_base, Receive receive);
+  /// Removes the listeners (waiting for a callback in progress) before anything else goes.
+  ~PatientChannel();
+  PatientChannel(const PatientChannel&) = delete;
+  PatientChannel& operator=(const PatientChannel&) = delete;
   /// Takes and processes what the patient's readers hold: session and detections before IMU
-  /// samples, so that the IMU samples of this wake-up see them.
+  /// samples, so that the IMU samples of this wake-up see them. Thread-safe.
   void service();
-  /// Polls the readers' QoS statuses (deadline, liveliness) into the fusion.
+  /// Polls the readers' QoS statuses (deadline, liveliness) into the fusion. Thread-safe.
   void poll_status();
   void publish_health(const std::string& node);
+  /// Stops the listeners: no sample is processed after this returns. Idempotent.
+  void stop_receiving();
+  /// The fusion, for the end-of-run summary: call stop_receiving() first.
   const live::PatientFusion& fusion() const { return fusion_; }
 
  private:
@@ -45,6 +60,7 @@ class PatientChannel {
   void take_imu();
 
   std::string patient_;
+  std::mutex mutex_;  // the listener callbacks (one per reader, any receive thread) and the node's thread
   dds::Subscriber sub_;
   dds::Publisher pub_;
   dds::Reader<armtrack_msg_SessionInfo> session_reader_;
@@ -57,6 +73,7 @@ class PatientChannel {
   std::vector<dds::Sample<armtrack_msg_SessionInfo>> sessions_;
   std::vector<dds::Sample<armtrack_msg_Detection>> dets_;
   std::vector<dds::Sample<armtrack_msg_ImuSample>> imus_;
+  std::unique_ptr<dds::Listener> listener_;  // installed last, removed first (see the destructor)
 };
 
 }  // namespace armtrack::fusion_node

@@ -59,8 +59,10 @@ struct LiveSession {
   std::vector<std::string> feed(const std::string& what) const {
     return {exe("live-feed"), "--session", sim_dir(), "--patients", patient, what};
   }
-  void start_fusion() {
-    fusion = std::make_unique<Process>(std::vector<std::string>{exe("fusion-node"), "--patients", patient});
+  /// `receive`: the fusion node's --receive (listener, its default, or waitset).
+  void start_fusion(const std::string& receive = "listener") {
+    fusion = std::make_unique<Process>(
+        std::vector<std::string>{exe("fusion-node"), "--patients", patient, "--receive", receive});
   }
   void start_vision() { vision = std::make_unique<Process>(feed("--detections")); }
 
@@ -208,7 +210,9 @@ TEST(LiveFaults, fusion_node_killed_and_restarted_resumes_from_session_info) {
   while (!watch.poll().empty()) {
   }
   const auto t_restart = Clock::now();
-  live.start_fusion();  // no session given: it must come from the durable SessionInfo
+  // No session given: it must come from the durable SessionInfo. Restarted with the other way of
+  // receiving (waitset instead of listener), so that both paths are tested end to end.
+  live.start_fusion("waitset");
   std::string resumed_id;
   const auto t_back = watch.until(
       [&](const armtrack_msg_ArmState& s) {

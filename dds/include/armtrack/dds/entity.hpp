@@ -46,6 +46,9 @@ class Entity {
   void reset() noexcept;
   /// Enables the given DDS_*_STATUS bits for status conditions/listeners.
   void set_status_mask(uint32_t mask) const;
+  /// Installs `listener` (nullptr removes it). Waits for callbacks in progress on this entity to end,
+  /// so after set_listener(nullptr) none runs: never call it from the entity's own callback.
+  void set_listener(const dds_listener_t* listener) const;
 
  protected:
   dds_entity_t handle_ = 0;

@@ -15,7 +15,11 @@ class Listener {
   std::function<void(dds_entity_t reader, const dds_liveliness_changed_status_t&)> on_liveliness_changed;
   std::function<void(dds_entity_t reader, const dds_subscription_matched_status_t&)> on_subscription_matched;
 
+  /// Every callback above installed (each does nothing while its std::function is empty).
   Listener();
+  /// DATA_AVAILABLE only, delivered on the thread that received the data (Cyclone's receive thread
+  /// for remote writers): no hand-over to another thread, which is what a waitset costs.
+  explicit Listener(std::function<void(dds_entity_t reader)> data_available);
   ~Listener();
   Listener(const Listener&) = delete;
   Listener& operator=(const Listener&) = delete;
