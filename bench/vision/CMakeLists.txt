@@ -1,3 +1,4 @@
-add_executable(armtrack-bench-vision main.cpp accuracy.cpp)
-target_link_libraries(armtrack-bench-vision PRIVATE armtrack_vision)
+add_executable(armtrack-bench-vision main.cpp accuracy.cpp node_latency.cpp)
+target_link_libraries(armtrack-bench-vision PRIVATE armtrack_vision armtrack_live)
+add_dependencies(armtrack-bench-vision armtrack-vision-node)
 armtrack_warnings(armtrack-bench-vision)

@@ -6,7 +6,10 @@
 //  2. speed at 640x480 on one core: the tracker beside a bare calcBackProject + CamShift loop.
 //  3. calibration on OpenCV's chessboards (opencv-doc left*.jpg, 9x6, 25 mm): RMS < 0.5 px and
 //     intrinsics within 1 % of OpenCV's reference (left_intrinsics.yml, and calibrateCamera run here).
+//  4. the vision node's per-frame latency on one rendered video at 25 frames/s: grab to publish
+//     (the node's own figure, no target) and exposure time to Detection receipt in another process.
 #include "accuracy.hpp"
+#include "node_latency.hpp"
 
 #include <armtrack/vision/calibration.hpp>
 
@@ -239,6 +242,23 @@ int main(int argc, char** argv) {
 
   std::printf("\n3. calibration on %s/left*.jpg (9x6, 25 mm):\n", data.string().c_str());
   calibration(data);
+
+  std::printf(
+      "\n4. the vision node (separate process) on the circle video at its 25 frames/s, loopback DDS:\n");
+  const auto nl = bench::measure_node_latency(dir, videos[0]);
+  if (!nl.error.empty()) {
+    std::printf("  could not measure: %s\n", nl.error.c_str());
+    g_ok = false;
+  } else {
+    std::printf("  %zu detections received at %.1f /s\n", nl.frames, nl.rate_hz);
+    std::printf("  grab -> published (the node's NodeHealth):      p50 %6.2f ms  p99 %6.2f ms\n",
+                nl.grab_to_publish_p50_ms, nl.grab_to_publish_p99_ms);
+    std::printf(
+        "  exposure time -> Detection received here:       p50 %6.2f ms  p99 %6.2f ms  max %6.2f ms\n",
+        nl.exposure_to_receipt_p50_ms, nl.exposure_to_receipt_p99_ms, nl.exposure_to_receipt_max_ms);
+    check("frame period left after the slowest frame (p99)", 40.0 - nl.exposure_to_receipt_p99_ms, 0.0, false,
+          "ms");
+  }
 
   std::error_code ec;
   fs::remove_all(dir, ec);
