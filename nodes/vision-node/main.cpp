@@ -9,14 +9,20 @@
 #include <armtrack/live/signals.hpp>
 #include <armtrack/qos/topics.hpp>
 #include <armtrack/vision/offline.hpp>
+#include <armtrack/vision/overlay.hpp>
 
+#include <opencv2/highgui.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <fcntl.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 namespace {
@@ -36,6 +42,7 @@ struct NodeOptions {
   std::string node = "vision";
   double health_period = 1.0;
   double reopen_delay = 1.0;  // s between attempts to reopen a lost camera
+  bool preview = false;       // a window with the image and the tracked band
 };
 
 bool parse(int argc, char** argv, NodeOptions& o, live::ParseStatus& st) {
@@ -55,6 +62,8 @@ bool parse(int argc, char** argv, NodeOptions& o, live::ParseStatus& st) {
   opts.add("node", o.node, "node name in NodeHealth");
   opts.add("health-period", o.health_period, "seconds between NodeHealth reports");
   opts.add("reopen-delay", o.reopen_delay, "seconds between attempts to reopen a disconnected camera");
+  opts.add("preview", o.preview,
+           "show a window with the camera image and the tracked band (needs a display; Esc closes it)");
   st = opts.parse(argc, argv);
   if (st != live::ParseStatus::kRun) return false;
   std::string err;
@@ -153,12 +162,81 @@ class FrameSource {
   std::string status_;
 };
 
+/// The optional preview window. Without a display it says so once and the node runs on without it.
+class Preview {
+ public:
+  explicit Preview(bool wanted) {
+    if (!wanted) return;
+    if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
+      std::fprintf(stderr,
+                   "vision-node: --preview: there is no display here (DISPLAY is not set), so no "
+                   "window; tracking goes on without it\n");
+      return;
+    }
+    // OpenCV's window toolkit (Qt on Debian) aborts the process when the display cannot be used:
+    // try it in a child first.
+    if (!window_opens()) {
+      std::fprintf(stderr,
+                   "vision-node: --preview: cannot open a window on display '%s', so no window; "
+                   "tracking goes on without it\n",
+                   std::getenv("DISPLAY") ? std::getenv("DISPLAY") : std::getenv("WAYLAND_DISPLAY"));
+      return;
+    }
+    cv::namedWindow(kWindow, cv::WINDOW_AUTOSIZE);
+    on_ = true;
+  }
+  ~Preview() {
+    if (on_) cv::destroyWindow(kWindow);
+  }
+  Preview(const Preview&) = delete;
+  Preview& operator=(const Preview&) = delete;
+  void show(const cv::Mat& bgr, const vision::BandDetection& d, double fps) {
+    if (!on_) return;
+    bgr.copyTo(canvas_);
+    char status[64];
+    std::snprintf(status, sizeof status, "%.0f frames/s", fps);
+    vision::draw_detection(canvas_, d, status);
+    cv::imshow(kWindow, canvas_);
+    if (cv::waitKey(1) == 27) {  // Esc: close the preview, keep tracking
+      cv::destroyWindow(kWindow);
+      on_ = false;
+    }
+  }
+
+ private:
+  static bool window_opens() {
+    const pid_t pid = ::fork();
+    if (pid < 0) return false;
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      if (null >= 0) {
+        ::dup2(null, STDOUT_FILENO);
+        ::dup2(null, STDERR_FILENO);
+      }
+      try {
+        cv::namedWindow("armtrack display probe", cv::WINDOW_AUTOSIZE);
+        cv::destroyAllWindows();
+        ::_exit(0);
+      } catch (...) {
+        ::_exit(1);
+      }
+    }
+    int status = 0;
+    if (::waitpid(pid, &status, 0) != pid) return false;
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  }
+  static constexpr const char* kWindow = "armtrack vision (Esc closes this window)";
+  bool on_ = false;
+  cv::Mat canvas_;
+};
+
 int run(const NodeOptions& o) {
   const vision::ColourModel model =
       o.model.empty() ? vision::model_from_video(o.video, vision::read_colour_samples_csv(o.colour_samples))
                       : vision::load_colour_model(o.model);
   vision::Tracker tracker(model);
   FrameSource source(o);
+  Preview preview(o.preview);
   dds::Participant participant;
   dds::Publisher publisher(participant, qos::partition_qos(qos::patient_partition(o.patient)));
   auto det_topic = qos::make_topic<armtrack_msg_Detection>(participant);
@@ -183,6 +261,7 @@ int run(const NodeOptions& o) {
       det_writer.write(vision_node::to_dds(d, id, frame_number++, t_ns, 0, was_tracking), t_ns);
       stats.latency_us.add(static_cast<double>(dds::now_ns() - grabbed) * 1e-3);
       stats.rate.tick();
+      preview.show(bgr, d, stats.rate.rate(dds::now_ns()));
       ++stats.samples;
     }
     const int64_t now = dds::now_ns();
