@@ -46,10 +46,7 @@ double sleep_loop_floor_pct(double seconds) {
 int run_node_cpu() {
   namespace fs = std::filesystem;
   std::printf("\nIMU node at 100 Hz from a candump replay (recorded speed), loopback DDS, one reader\n");
-  if (std::getenv("CYCLONEDDS_URI") == nullptr) {
-    const auto cfg = fs::path(live::self_dir()) / "../../config/cyclonedds-loopback.xml";
-    if (fs::exists(cfg)) setenv("CYCLONEDDS_URI", ("file://" + fs::canonical(cfg).string()).c_str(), 1);
-  }
+  live::default_to_loopback_config();
   const fs::path dir = fs::temp_directory_path() / ("armtrack-bench-imu-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string bin = live::self_dir() + "/armtrack-";

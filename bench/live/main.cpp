@@ -219,11 +219,7 @@ int main(int argc, char** argv) {
   opts.add("ddsperf", o.ddsperf, "measure ddsperf ping/pong at 100 Hz beside");
   if (auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
-  if (std::getenv("CYCLONEDDS_URI") == nullptr) {
-    const auto cfg = std::filesystem::path(live::self_dir()) / "../../config/cyclonedds-loopback.xml";
-    if (std::filesystem::exists(cfg))
-      setenv("CYCLONEDDS_URI", ("file://" + std::filesystem::canonical(cfg).string()).c_str(), 1);
-  }
+  live::default_to_loopback_config();
   const std::string dir = "/tmp/armtrack-bench-live-" + std::to_string(::getpid());
   const std::string sim = dir + "/sim";
   std::filesystem::create_directories(dir);

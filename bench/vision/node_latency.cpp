@@ -20,11 +20,7 @@ using namespace std::chrono_literals;
 
 NodeLatency measure_node_latency(const std::filesystem::path& dir, const RenderedVideo& video) {
   NodeLatency r;
-  if (std::getenv("CYCLONEDDS_URI") == nullptr) {
-    const auto cfg = std::filesystem::path(live::self_dir()) / "../../config/cyclonedds-loopback.xml";
-    if (std::filesystem::exists(cfg))
-      setenv("CYCLONEDDS_URI", ("file://" + std::filesystem::canonical(cfg).string()).c_str(), 1);
-  }
+  live::default_to_loopback_config();
   const auto frames = dir / "node-frames.csv", samples = dir / "node-samples.csv";
   vision::write_frames_csv(frames, video.times);
   vision::write_colour_samples_csv(samples, video.samples);

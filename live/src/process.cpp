@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -95,6 +96,14 @@ std::string self_dir() {
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   return ec ? std::string(".") : exe.parent_path().string();
+}
+
+void default_to_loopback_config() {
+  if (std::getenv("CYCLONEDDS_URI") != nullptr) return;
+  const auto cfg = std::filesystem::path(self_dir()) / "../../config/cyclonedds-loopback.xml";
+  std::error_code ec;
+  if (std::filesystem::exists(cfg, ec))
+    ::setenv("CYCLONEDDS_URI", ("file://" + std::filesystem::canonical(cfg, ec).string()).c_str(), 1);
 }
 
 }  // namespace armtrack::live

@@ -41,4 +41,9 @@ class Child {
 /// The directory of the running executable (build/bin).
 std::string self_dir();
 
+/// For benchmarks run by hand: when CYCLONEDDS_URI is not set, points it at the project's
+/// loopback-only configuration (config/cyclonedds-loopback.xml beside the build), so that their
+/// DDS traffic stays on lo like the tests'. A set CYCLONEDDS_URI is left alone.
+void default_to_loopback_config();
+
 }  // namespace armtrack::live
