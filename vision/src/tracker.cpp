@@ -147,6 +147,9 @@ bool Tracker::plausible(const Blob& b, bool check_jump) const {
   if (!b.valid) return false;
   if (b.area_px < options_.min_blob_area_px || b.area_px > options_.max_blob_area_px) return false;
   if (b.mean_bp < options_.min_mean_backprojection) return false;
+  // check_jump is off for a whole-frame search's candidate: it has no prediction to stay near, so it
+  // must look like the band itself.
+  if (!check_jump && b.mean_bp < options_.min_reacquire_backprojection) return false;
   if (ref_area_px_ > 0.0) {
     // The band's area changes with the view; after a long loss the reference is stale, so the
     // allowed ratio widens with the frames lost.

@@ -77,6 +77,33 @@ TEST(Tracker, reacquires_after_an_occlusion) {
   EXPECT_LE(first, 3);
 }
 
+TEST(Tracker, a_look_alike_beside_the_hidden_band_is_no_detection_not_a_jump_onto_it) {
+  // The band hidden for 10 frames with an object 20 degrees of hue away from it 55 px beside it,
+  // inside the whole-frame search's radius: the tracker must say "no detection", not lock onto the
+  // object (with min_reacquire_backprojection 0, the old behaviour, it locked onto it).
+  const auto cam = reference_webcam();
+  const auto sub = reference_subject();
+  SceneOptions o;
+  o.seed = 5;
+  o.jpeg_quality = 90;
+  o.distractor_hue_offset = 10.0;
+  SceneRenderer scene(cam, sub, o);
+  const cv::Point2d at_hiding = scene.render(arm_pose(sub, "circle", 10 / 25.0), 0.0, true, 10).wrist_px;
+  const cv::Point2d look_alike = at_hiding + cv::Point2d(-55.0, 0.0);
+  scene.set_distractor_px(look_alike);
+  std::vector<RenderedFrame> frames;
+  for (int k = 0; k < 20; ++k)
+    frames.push_back(scene.render(arm_pose(sub, "circle", k / 25.0), 0.0, k >= 10, k));
+  Tracker tracker(model_of(frames));
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(tracker.track(frames[k].bgr).found) << k;
+  for (int k = 10; k < 20; ++k) {
+    const auto d = tracker.track(frames[k].bgr);
+    EXPECT_FALSE(d.found) << "frame " << k << ": band hidden, yet a detection at (" << d.centroid_px.x << ", "
+                          << d.centroid_px.y << "); the look-alike is at (" << look_alike.x << ", "
+                          << look_alike.y << ")";
+  }
+}
+
 TEST(Tracker, holds_through_lighting_drift_of_a_third) {
   // Brightness -1/3 and colour temperature +1/3 over 45 frames: far faster than a real session.
   const auto frames = render("circle", 45, 1.0, -1, -1, 5);

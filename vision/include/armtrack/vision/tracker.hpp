@@ -29,17 +29,21 @@ struct TrackerOptions {
   double max_blob_area_px = 6000.0;       ///< larger blobs are not a wrist band
   double max_area_change = 2.5;           ///< blob area vs the running reference, either way
   double min_mean_backprojection = 70.0;  ///< mean back projection over the blob (low mass -> lost)
-  double max_jump_px = 45.0;              ///< centroid step from the prediction while tracking, px
-  double search_margin_px = 28.0;         ///< the search region is the last window grown by this, px
-  double reacquire_radius_px = 90.0;      ///< whole-frame search: candidates this near the last fix...
-  double reacquire_growth_px = 30.0;      ///< ... plus this per frame lost (0 radius = anywhere)
-  int search_downsample = 2;              ///< the whole-frame search runs at 1/this resolution
-  bool normalise_lighting = true;         ///< gain each channel to the sampling frames' means
-  double model_update_rate = 0.05;        ///< adaptive model (0 = fixed model, the plain paper)
-  double min_update_confidence = 0.4;     ///< only frames at least this confident update the model
-  double anchor_weight = 0.5;             ///< share of the sampled model in the model used
-  int update_every = 4;                   ///< update the model every this many confident frames
-  int camshift_iterations = 10;           ///< CamShift termination (with 0.5 px)
+  /// A blob found by a whole-frame search must be at least this strong: the band scores about 150,
+  /// a similar-coloured object about 70. With the band hidden (the hand over it in a reach towards
+  /// the camera), a weak look-alike nearby is "no detection" instead of a lock onto it.
+  double min_reacquire_backprojection = 90.0;
+  double max_jump_px = 45.0;           ///< centroid step from the prediction while tracking, px
+  double search_margin_px = 28.0;      ///< the search region is the last window grown by this, px
+  double reacquire_radius_px = 90.0;   ///< whole-frame search: candidates this near the last fix...
+  double reacquire_growth_px = 30.0;   ///< ... plus this per frame lost (0 radius = anywhere)
+  int search_downsample = 2;           ///< the whole-frame search runs at 1/this resolution
+  bool normalise_lighting = true;      ///< gain each channel to the sampling frames' means
+  double model_update_rate = 0.05;     ///< adaptive model (0 = fixed model, the plain paper)
+  double min_update_confidence = 0.4;  ///< only frames at least this confident update the model
+  double anchor_weight = 0.5;          ///< share of the sampled model in the model used
+  int update_every = 4;                ///< update the model every this many confident frames
+  int camshift_iterations = 10;        ///< CamShift termination (with 0.5 px)
   CentroidMethod centroid = CentroidMethod::kBandAxis;  ///< see band_geometry.hpp
 };
 
