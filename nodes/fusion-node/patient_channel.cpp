@@ -28,7 +28,16 @@ PatientChannel::PatientChannel(const dds::Participant& p, const Topics& topics, 
     return;
   }
   // Installed once every member exists; then what arrived before it is taken at once.
-  listener_ = std::make_unique<dds::Listener>([this](dds_entity_t) { service(); });
+  listener_ = std::make_unique<dds::Listener>([this](dds_entity_t) {
+    // An exception must not unwind through Cyclone's C code: it is kept for the node's thread,
+    // which rethrows it from poll_status() (the node then stops with the message, as with a waitset).
+    try {
+      service();
+    } catch (...) {
+      const std::lock_guard lock(error_mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+  });
   session_reader_.set_listener(listener_->get());
   det_reader_.set_listener(listener_->get());
   imu_reader_.set_listener(listener_->get());
@@ -107,6 +116,10 @@ live::ReaderStatus status_of(const dds::Reader<T>& r) {
 }  // namespace
 
 void PatientChannel::poll_status() {
+  {
+    const std::lock_guard lock(error_mutex_);
+    if (error_) std::rethrow_exception(error_);
+  }
   const std::lock_guard lock(mutex_);
   fusion_.set_imu_status(status_of(imu_reader_));
   fusion_.set_detection_status(status_of(det_reader_));

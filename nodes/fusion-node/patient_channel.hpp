@@ -6,6 +6,7 @@
 #include <armtrack/live/fusion.hpp>
 #include <armtrack/qos/topics.hpp>
 
+#include <exception>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -46,7 +47,8 @@ class PatientChannel {
   /// Takes and processes what the patient's readers hold: session and detections before IMU
   /// samples, so that the IMU samples of this wake-up see them. Thread-safe.
   void service();
-  /// Polls the readers' QoS statuses (deadline, liveliness) into the fusion. Thread-safe.
+  /// Polls the readers' QoS statuses (deadline, liveliness) into the fusion. Thread-safe. Rethrows
+  /// what a listener callback threw.
   void poll_status();
   void publish_health(const std::string& node);
   /// Stops the listeners: no sample is processed after this returns. Idempotent.
@@ -74,6 +76,8 @@ class PatientChannel {
   std::vector<dds::Sample<armtrack_msg_Detection>> dets_;
   std::vector<dds::Sample<armtrack_msg_ImuSample>> imus_;
   std::unique_ptr<dds::Listener> listener_;  // installed last, removed first (see the destructor)
+  std::mutex error_mutex_;
+  std::exception_ptr error_;  // the first exception of a listener callback
 };
 
 }  // namespace armtrack::fusion_node
