@@ -127,7 +127,12 @@ struct Receiver {
   void take() {
     const std::lock_guard lock(mutex);
     got.clear();
-    while (reader.take(got, 512) > 0) {
+    try {  // called in a listener too: nothing may unwind through Cyclone's C code
+      while (reader.take(got, 512) > 0) {
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench-live: taking ArmState failed: %s\n", e.what());
+      return;
     }
     const int64_t now = dds::now_ns();
     if (!measuring) return;

@@ -37,10 +37,15 @@ NodeLatency measure_node_latency(const std::filesystem::path& dir, const Rendere
   int64_t first_ns = 0, last_ns = 0;
   std::vector<dds::Sample<armtrack_msg_Detection>> got;
   // Received in a listener: the time of receipt is when Cyclone delivers it, not a wake-up later.
+  std::string take_error;
   dds::Listener listener([&](dds_entity_t) {
     const std::lock_guard lock(mutex);
     got.clear();
-    while (det_reader.take(got, 64) > 0) {
+    try {  // nothing may unwind through Cyclone's C code
+      while (det_reader.take(got, 64) > 0) {
+      }
+    } catch (const std::exception& e) {
+      take_error = e.what();
     }
     const int64_t now = dds::now_ns();
     for (const auto& s : got) {
@@ -60,6 +65,10 @@ NodeLatency measure_node_latency(const std::filesystem::path& dir, const Rendere
   const int code = node.wait(std::chrono::milliseconds(static_cast<int64_t>((duration_s + 30) * 1e3)));
   std::this_thread::sleep_for(300ms);  // the last detections and the final NodeHealth
   det_reader.set_listener(nullptr);
+  if (!take_error.empty()) {
+    r.error = "taking detections failed: " + take_error;
+    return r;
+  }
   if (code != 0) {
     r.error = "armtrack-vision-node exited with " + std::to_string(code) + " (" +
               (dir / "vision-node.log").string() + ")";
