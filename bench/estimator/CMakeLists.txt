@@ -1,5 +1,5 @@
 add_executable(armtrack-bench-estimator main.cpp metrics.cpp)
-target_link_libraries(armtrack-bench-estimator PRIVATE armtrack_estimator armtrack_io)
+target_link_libraries(armtrack-bench-estimator PRIVATE armtrack_estimator armtrack_io armtrack_live)
 armtrack_warnings(armtrack-bench-estimator)
 add_executable(armtrack-bench-estimator-diag diag.cpp)
 target_link_libraries(armtrack-bench-estimator-diag PRIVATE armtrack_estimator armtrack_io)

@@ -7,11 +7,13 @@
 #include <armtrack/estimator/batch.hpp>
 #include <armtrack/io/session_folder.hpp>
 #include <armtrack/io/simulator.hpp>
+#include <armtrack/live/options.hpp>
 
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <string>
@@ -121,44 +123,55 @@ void speed(double minutes) {
 
 int main(int argc, char** argv) {
   double duration = 30.0;
-  std::vector<io::SimPattern> patterns = {io::SimPattern::kCircle, io::SimPattern::kRectangle,
-                                          io::SimPattern::kReach};
-  bool flexion = true, speed_test = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::printf(
-          "usage: armtrack-bench-estimator [DURATION_S] [--duration S] [--pattern circle|rectangle|reach]\n"
-          "  Sim sessions (default 30 s each) at the issue's noise, fused by every method; prints the table\n"
-          "  and exits 1 when a target is missed. --pattern runs one forearm pattern only (no flexion, no\n"
-          "  speed test). Error analysis (camera-frame axes, conditioning bins, oracles): see\n"
-          "  armtrack-bench-estimator-diag --help.\n");
-      return 0;
-    }
-    if (a == "--duration" && i + 1 < argc) {
-      duration = std::stod(argv[++i]);
-    } else if (a == "--pattern" && i + 1 < argc) {
-      const auto p = io::parse_sim_pattern(argv[++i]);
-      if (!p || *p == io::SimPattern::kFlexion || *p == io::SimPattern::kFeeding) {
-        std::fprintf(stderr,
-                     "armtrack-bench-estimator: expected --pattern circle, rectangle or reach, got %s\n",
-                     argv[i]);
-        return 2;
-      }
-      patterns = {*p};
-      flexion = speed_test = false;
-    } else if (!a.empty() && a[0] != '-') {
-      duration = std::stod(a);
-    } else {
-      std::fprintf(stderr, "armtrack-bench-estimator: unknown argument %s (see --help)\n", a.c_str());
+  std::string pattern;
+  live::Options opts("armtrack-bench-estimator",
+                     "Sim sessions at the issue's noise, fused by every method; prints the table and exits 1 "
+                     "when a target is missed. Error analysis (camera-frame axes, conditioning bins, "
+                     "oracles): armtrack-bench-estimator-diag --help.");
+  opts.add("duration", duration, "seconds per sim session (also the positional DURATION_S)");
+  opts.add("pattern", pattern,
+           "circle, rectangle or reach: that forearm pattern only (no flexion, no speed test); empty = all");
+  opts.allow_positionals("[DURATION_S]");
+  if (const auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
+    return st == live::ParseStatus::kExitOk ? 0 : 2;
+  if (opts.positionals().size() > 1) {
+    std::fprintf(stderr, "armtrack-bench-estimator: expected at most one DURATION_S, got %zu arguments\n",
+                 opts.positionals().size());
+    return 2;
+  }
+  if (!opts.positionals().empty()) {
+    const std::string& text = opts.positionals()[0];
+    char* end = nullptr;
+    duration = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0') {
+      std::fprintf(stderr, "armtrack-bench-estimator: DURATION_S: expected seconds, got '%s'\n",
+                   text.c_str());
       return 2;
     }
+  }
+  if (!(duration > 1.0)) {
+    std::fprintf(stderr, "armtrack-bench-estimator: expected a duration above 1 s, got %g\n", duration);
+    return 2;
+  }
+  std::vector<io::SimPattern> patterns = {io::SimPattern::kCircle, io::SimPattern::kRectangle,
+                                          io::SimPattern::kReach};
+  bool flexion = true;
+  if (!pattern.empty()) {
+    const auto p = io::parse_sim_pattern(pattern);
+    if (!p || *p == io::SimPattern::kFlexion || *p == io::SimPattern::kFeeding) {
+      std::fprintf(stderr,
+                   "armtrack-bench-estimator: expected --pattern circle, rectangle or reach, got %s\n",
+                   pattern.c_str());
+      return 2;
+    }
+    patterns = {*p};
+    flexion = false;
   }
   std::printf(
       "armtrack-bench-estimator: sim sessions at the issue's noise; errors in cm after the first second\n");
   std::printf("  %-30s %7s %7s %7s %7s %5s  %-16s %s\n", "method", "wrist", "p99", "elbow", "p99", "miss",
               "target (cm)", "paper wrist (cm)");
-  for (auto pattern : patterns) pattern_block(pattern, duration);
+  for (const auto p : patterns) pattern_block(p, duration);
   if (!flexion) {
     std::printf("%d target(s) missed\n", g_missed);
     return g_missed == 0 ? 0 : 1;
@@ -173,7 +186,7 @@ int main(int argc, char** argv) {
   const bool ok = det.elbow.rmse_m <= 0.015 && det.wrist.rmse_m <= 0.04 && det.missing == 0;
   std::printf("    target elbow <= 1.5, wrist <= 4.0%s\n", ok ? "" : "  MISSED");
   g_missed += ok ? 0 : 1;
-  if (speed_test) speed(10.0);
+  speed(10.0);
   std::printf("%d target(s) missed\n", g_missed);
   return g_missed == 0 ? 0 : 1;
 }

@@ -11,6 +11,7 @@
 #include "accuracy.hpp"
 #include "node_latency.hpp"
 
+#include <armtrack/live/options.hpp>
 #include <armtrack/vision/calibration.hpp>
 
 #include <opencv2/calib3d.hpp>
@@ -178,33 +179,29 @@ void calibration(const fs::path& data) {
 
 int main(int argc, char** argv) {
   cv::setNumThreads(1);  // one core
+  int64_t frames_option = 300;
+  live::Options opts("armtrack-bench-vision",
+                     "The vision targets on rendered videos and OpenCV's chessboards; exits 1 on a miss.");
+  opts.add("frames", frames_option, "frames per rendered video (at least 60; the targets are for 300)");
+  opts.allow_positionals("[CHESSBOARD_DIR]   opencv-doc's left*.jpg");
+  if (const auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
+    return st == live::ParseStatus::kExitOk ? 0 : 2;
+  if (frames_option < 60 || frames_option > 100000) {
+    std::fprintf(stderr,
+                 "armtrack-bench-vision: --frames: expected a whole number from 60 to 100000, got %lld\n",
+                 static_cast<long long>(frames_option));
+    return 2;
+  }
+  if (opts.positionals().size() > 1) {
+    std::fprintf(stderr, "armtrack-bench-vision: expected at most one CHESSBOARD_DIR, got %zu\n",
+                 opts.positionals().size());
+    return 2;
+  }
+  const fs::path data = opts.positionals().empty() ? fs::path("/usr/share/doc/opencv-doc/examples/data")
+                                                   : fs::path(opts.positionals()[0]);
+  const int video_frames = static_cast<int>(frames_option);
   const fs::path dir = fs::temp_directory_path() / ("armtrack-bench-vision-" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  fs::path data = "/usr/share/doc/opencv-doc/examples/data";
-  int video_frames = 300;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::printf(
-          "usage: armtrack-bench-vision [--frames N] [CHESSBOARD_DIR]\n"
-          "  --frames N       frames per rendered video (default 300; fewer for a quick run, the targets\n"
-          "                   are for 300)\n"
-          "  CHESSBOARD_DIR   opencv-doc's left*.jpg (default %s)\n",
-          data.string().c_str());
-      return 0;
-    }
-    if (a == "--frames" && i + 1 < argc) {
-      char* end = nullptr;
-      const long n = std::strtol(argv[++i], &end, 10);
-      if (*end != '\0' || n < 60) {
-        std::fprintf(stderr, "--frames: expected a whole number >= 60, got '%s'\n", argv[i]);
-        return 2;
-      }
-      video_frames = static_cast<int>(n);
-    } else {
-      data = a;
-    }
-  }
 
   std::printf(
       "armtrack-bench-vision: rendered 640x480 videos, %d frames each, lighting drift -1/3 brightness\n"
