@@ -28,11 +28,11 @@ PatientChannel::PatientChannel(const dds::Participant& p, const Topics& topics, 
     return;
   }
   // Installed once every member exists; then what arrived before it is taken at once.
-  listener_ = std::make_unique<dds::Listener>([this](dds_entity_t) {
+  listener_ = std::make_unique<dds::Listener>([this](dds_entity_t reader) {
     // An exception must not unwind through Cyclone's C code: it is kept for the node's thread,
     // which rethrows it from poll_status() (the node then stops with the message, as with a waitset).
     try {
-      service();
+      service(reader);
     } catch (...) {
       const std::lock_guard lock(error_mutex_);
       if (!error_) error_ = std::current_exception();
@@ -60,6 +60,18 @@ void PatientChannel::service() {
   take_sessions();
   take_detections();
   take_imu();
+}
+
+void PatientChannel::service(dds_entity_t reader) {
+  // A listener call is about one reader: only it is taken (the others have their own calls, in
+  // the order their samples arrived).
+  const std::lock_guard lock(mutex_);
+  if (reader == imu_reader_.handle())
+    take_imu();
+  else if (reader == det_reader_.handle())
+    take_detections();
+  else
+    take_sessions();
 }
 
 void PatientChannel::take_sessions() {

@@ -47,6 +47,8 @@ class PatientChannel {
   /// Takes and processes what the patient's readers hold: session and detections before IMU
   /// samples, so that the IMU samples of this wake-up see them. Thread-safe.
   void service();
+  /// The same for the one reader a listener call is about. Thread-safe.
+  void service(dds_entity_t reader);
   /// Polls the readers' QoS statuses (deadline, liveliness) into the fusion. Thread-safe. Rethrows
   /// what a listener callback threw.
   void poll_status();

@@ -88,10 +88,12 @@ class Reader : public Entity {
 
   /// Takes up to `max` samples, appending them to `out`; returns how many were taken.
   size_t take(std::vector<Sample<T>>& out, size_t max = 64) {
-    buffer_.resize(max);
-    infos_.resize(max);
-    ptrs_.resize(max);
-    for (size_t i = 0; i < max; ++i) ptrs_[i] = &buffer_[i];
+    if (buffer_.size() != max) {  // the pointers change only with the buffer, not per call
+      buffer_.resize(max);
+      infos_.resize(max);
+      ptrs_.resize(max);
+      for (size_t i = 0; i < max; ++i) ptrs_[i] = &buffer_[i];
+    }
     const dds_return_t n = check(
         dds_take(handle_, ptrs_.data(), infos_.data(), max, static_cast<uint32_t>(max)), "dds_take", topic_);
     for (dds_return_t i = 0; i < n; ++i) out.push_back({buffer_[i], infos_[i]});
