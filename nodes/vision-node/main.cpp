@@ -116,6 +116,7 @@ class FrameSource {
       return false;
     }
     if (!cap_.read(bgr) || bgr.empty()) {
+      if (live::stop_requested()) return false;  // the wait for a frame was cut short by SIGINT/SIGTERM
       status_ = o_.device + " disconnected, reopening";
       std::fprintf(stderr, "vision-node: %s\n", status_.c_str());
       cap_.release();
@@ -132,8 +133,11 @@ class FrameSource {
  private:
   void open_camera() {
     cap_.open(o_.device, cv::CAP_V4L2);
-    status_ = cap_.isOpened() ? o_.device + " open" : o_.device + " cannot be opened";
-    std::fprintf(stderr, "vision-node: %s\n", status_.c_str());
+    const std::string was = status_;
+    status_ = cap_.isOpened() ? o_.device + " open"
+                              : o_.device + " cannot be opened (is the camera plugged in? retrying)";
+    // Said once per change: a camera left unplugged retries every reopen-delay without filling the log.
+    if (status_ != was) std::fprintf(stderr, "vision-node: %s\n", status_.c_str());
   }
   bool next_file(cv::Mat& bgr, int64_t& t_ns, bool& ended) {
     if (k_ >= times_.size() || !cap_.read(bgr) || bgr.empty()) {
