@@ -8,7 +8,10 @@
 //     intrinsics within 1 % of OpenCV's reference (left_intrinsics.yml, and calibrateCamera run here).
 //  4. the vision node's per-frame latency on one rendered video at 25 frames/s: grab to publish
 //     (the node's own figure, no target) and exposure time to Detection receipt in another process.
+//  5. end to end from pixels: sim --video -> track -> fuse within 0.3 cm of fuse on the simulator's
+//     own detections of the same session (circle, rectangle, reach; --e2e-duration S, default 20).
 #include "accuracy.hpp"
+#include "end_to_end.hpp"
 #include "node_latency.hpp"
 
 #include <armtrack/live/options.hpp>
@@ -183,6 +186,9 @@ int main(int argc, char** argv) {
   live::Options opts("armtrack-bench-vision",
                      "The vision targets on rendered videos and OpenCV's chessboards; exits 1 on a miss.");
   opts.add("frames", frames_option, "frames per rendered video (at least 60; the targets are for 300)");
+  double e2e_seconds = 20.0;
+  opts.add("e2e-duration", e2e_seconds,
+           "seconds of each sim --video session of part 5 (at least 5; the targets are for 20 or more)");
   opts.allow_positionals("[CHESSBOARD_DIR]   opencv-doc's left*.jpg");
   if (const auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
@@ -190,6 +196,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "armtrack-bench-vision: --frames: expected a whole number from 60 to 100000, got %lld\n",
                  static_cast<long long>(frames_option));
+    return 2;
+  }
+  if (!(e2e_seconds >= 5.0 && e2e_seconds <= 3600.0)) {
+    std::fprintf(stderr, "armtrack-bench-vision: --e2e-duration: expected seconds from 5 to 3600, got %g\n",
+                 e2e_seconds);
     return 2;
   }
   if (opts.positionals().size() > 1) {
@@ -255,6 +266,26 @@ int main(int argc, char** argv) {
         nl.exposure_to_receipt_p50_ms, nl.exposure_to_receipt_p99_ms, nl.exposure_to_receipt_max_ms);
     check("frame period left after the slowest frame (p99)", 40.0 - nl.exposure_to_receipt_p99_ms, 0.0, false,
           "ms");
+  }
+
+  std::printf(
+      "\n5. end to end from pixels: sim --video (seed 1, %.0f s) -> track -> fuse (ekf-lm), against fuse on\n"
+      "   the simulator's own detections (4 px noise) of the same session; RMSE after the first second:\n",
+      e2e_seconds);
+  for (const char* pattern : {"circle", "rectangle", "reach"}) {
+    const auto e = bench::measure_end_to_end(dir, pattern, e2e_seconds);
+    if (!e.error.empty()) {
+      std::printf("  %-9s could not measure: %s\n", pattern, e.error.c_str());
+      g_ok = false;
+      continue;
+    }
+    std::printf(
+        "  %-9s %zu frames, band found in %zu; wrist %.2f cm from pixels vs %.2f simulated, elbow %.2f vs "
+        "%.2f\n",
+        pattern, e.frames, e.detections, e.wrist_rmse_pixels_cm, e.wrist_rmse_simulated_cm,
+        e.elbow_rmse_pixels_cm, e.elbow_rmse_simulated_cm);
+    const std::string what = std::string("  ") + pattern + ": wrist from pixels minus simulated";
+    check(what.c_str(), e.wrist_rmse_pixels_cm - e.wrist_rmse_simulated_cm, 0.3, true, "cm");
   }
 
   std::error_code ec;
