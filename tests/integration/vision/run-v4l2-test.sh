@@ -33,6 +33,7 @@ rm -rf "$SIM"
 vm_initrd_begin
 vm_addmod vivid
 vm_add_binary "$BIN/armtrack-vision-node" "$BIN/armtrack-monitor"
+mkdir -p "$IR/out"  # the guest's logs (the initramfs is RAM; a tmpfs on /tmp would hide a build under /tmp)
 cp "$CONFIG" "$IR/cyclonedds.xml"
 cp "$SIM/model.yaml" "$IR/model.yaml"
 LIBDIRS=$(cd "$IR" && find . -name '*.so*' -printf '/%h\n' | sed 's|^/\./|/|' | sort -u | tr '\n' ':')
@@ -41,7 +42,6 @@ cat >"$IR/init" <<INIT
 #!/bin/busybox sh
 /bin/busybox --install -s /bin
 mount -t proc proc /proc; mount -t sysfs sys /sys; mount -t devtmpfs dev /dev 2>/dev/null
-mount -t tmpfs tmp /tmp
 for m in ${VM_MODULES[*]}; do
   case \$m in vivid) args="n_devs=1 node_types=0x1 num_inputs=1 input_types=0x0" ;; *) args="" ;; esac
   insmod /lib/modules/\$m.ko \$args || echo "V4L2-INIT: insmod \$m failed"
@@ -49,21 +49,21 @@ done
 ip link set lo up
 for i in 1 2 3 4 5 6 7 8 9 10; do [ -e /dev/video0 ] && break; sleep 1; done
 ls -l /dev/video0 || echo "V4L2-INIT: no /dev/video0"
-export CYCLONEDDS_URI=file:///cyclonedds.xml HOME=/tmp LD_LIBRARY_PATH=$LIBDIRS
+export CYCLONEDDS_URI=file:///cyclonedds.xml HOME=/out LD_LIBRARY_PATH=$LIBDIRS
 B=$BIN
-\$B/armtrack-vision-node --device /dev/video0 --model /model.yaml --health-period 0.5 --reopen-delay 0.5 >/tmp/node.log 2>&1 &
+\$B/armtrack-vision-node --device /dev/video0 --model /model.yaml --health-period 0.5 --reopen-delay 0.5 >/out/node.log 2>&1 &
 node=\$!
-\$B/armtrack-monitor --duration 20 --interval 5 --json >/tmp/mon1.json 2>/tmp/mon1.err
+\$B/armtrack-monitor --duration 20 --interval 5 --json >/out/mon1.json 2>/out/mon1.err
 echo "V4L2-STEP: unplug"
 echo vivid.0 >/sys/bus/platform/drivers/vivid/unbind
 sleep 4
 echo "V4L2-STEP: plug back"
 echo vivid.0 >/sys/bus/platform/drivers/vivid/bind
-\$B/armtrack-monitor --duration 20 --interval 5 --json >/tmp/mon2.json 2>/tmp/mon2.err
+\$B/armtrack-monitor --duration 20 --interval 5 --json >/out/mon2.json 2>/out/mon2.err
 kill -INT \$node; wait \$node; echo "V4L2-NODE-EXIT: \$?"
-echo "V4L2-LOG-BEGIN node"; cat /tmp/node.log; echo "V4L2-LOG-END"
-echo "V4L2-LOG-BEGIN mon1"; tail -n 1 /tmp/mon1.json; cat /tmp/mon1.err; echo "V4L2-LOG-END"
-echo "V4L2-LOG-BEGIN mon2"; tail -n 1 /tmp/mon2.json; cat /tmp/mon2.err; echo "V4L2-LOG-END"
+echo "V4L2-LOG-BEGIN node"; cat /out/node.log; echo "V4L2-LOG-END"
+echo "V4L2-LOG-BEGIN mon1"; tail -n 1 /out/mon1.json; cat /out/mon1.err; echo "V4L2-LOG-END"
+echo "V4L2-LOG-BEGIN mon2"; tail -n 1 /out/mon2.json; cat /out/mon2.err; echo "V4L2-LOG-END"
 echo "V4L2-DONE"
 poweroff -f
 INIT
