@@ -8,6 +8,7 @@
 #include <armtrack/live/options.hpp>
 #include <armtrack/live/signals.hpp>
 #include <armtrack/qos/topics.hpp>
+#include <armtrack/vision/camera_device.hpp>
 #include <armtrack/vision/offline.hpp>
 #include <armtrack/vision/overlay.hpp>
 
@@ -134,8 +135,7 @@ class FrameSource {
   void open_camera() {
     cap_.open(o_.device, cv::CAP_V4L2);
     const std::string was = status_;
-    status_ = cap_.isOpened() ? o_.device + " open"
-                              : o_.device + " cannot be opened (is the camera plugged in? retrying)";
+    status_ = cap_.isOpened() ? o_.device + " open" : vision::camera_open_failure(o_.device) + "; retrying";
     // Said once per change: a camera left unplugged retries every reopen-delay without filling the log.
     if (status_ != was) std::fprintf(stderr, "vision-node: %s\n", status_.c_str());
   }

@@ -1,7 +1,6 @@
 #include "nodes.hpp"
 
-#include <sys/stat.h>
-#include <unistd.h>
+#include <armtrack/vision/camera_device.hpp>
 
 #include <algorithm>
 #include <csignal>
@@ -88,17 +87,6 @@ void start_simulated(Nodes& n, const DemoOptions& o, const std::string& dir, con
   n.vision = "simulated detections (armtrack-live-feed of detections.csv)";
 }
 
-std::string camera_problem(const std::string& device) {
-  struct stat st {};
-  if (::stat(device.c_str(), &st) != 0)
-    return "there is no camera at " + device + " (is it plugged in? `ls /dev/video*` lists the cameras)";
-  if (!S_ISCHR(st.st_mode))
-    return device + " is not a camera device (expected a /dev/videoN character device)";
-  if (::access(device.c_str(), R_OK | W_OK) != 0)
-    return "no permission to open " + device + " (add yourself to the 'video' group, then log in again)";
-  return {};
-}
-
 std::string can_problem(const std::string& iface) {
   const fs::path sys = fs::path("/sys/class/net") / iface;
   if (!fs::exists(sys))
@@ -120,7 +108,7 @@ std::string can_problem(const std::string& iface) {
 std::string real_problem(const DemoOptions& o) {
   if (!o.camera.empty()) {
     if (!built("vision-node")) return "--camera needs armtrack-vision-node, which is not built";
-    if (auto p = camera_problem(o.camera); !p.empty()) return p;
+    if (auto p = vision::camera_problem(o.camera); !p.empty()) return p;
     if (o.colour_model.empty())
       return "--camera needs --colour-model FILE, the wrist band's colour model (armtrack track "
              "--save-model)";

@@ -64,8 +64,6 @@ void start_real(Nodes& n, const DemoOptions& o, const std::string& session_id);
 int stop_all(Nodes& n, const std::function<void()>& close_session,
              const std::function<bool()>& closed_stored);
 
-/// "" when `device` looks like a usable camera, else why not (plain words).
-std::string camera_problem(const std::string& device);
 /// "" when `iface` is a CAN interface that is up, else why not.
 std::string can_problem(const std::string& iface);
 

@@ -83,6 +83,8 @@ opens=$(section node | grep -c '/dev/video0 open$' || true)
 check "the camera was opened, and opened again after it came back (opens: $opens)" '[ "$opens" -ge 2 ]'
 lost=$(section node | grep -c '/dev/video0 disconnected, reopening' || true)
 check "the unplug was reported, once (not again at SIGINT): $lost" '[ "$lost" -eq 1 ]'
+check "the unplugged camera was explained in plain words" \
+    'section node | grep -q "there is no camera at /dev/video0 (is it plugged in?"'
 check "detections reached the monitor before the unplug" '[ "${n1:-0}" -ge 20 ]'
 check "detections reached the monitor after the camera came back" '[ "${n2:-0}" -ge 20 ]'
 check "exposure times are on the wall clock: |latency p50| < 0.5 s" \
