@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <armtrack/estimator/batch.hpp>
 #include <armtrack/store/export.hpp>
 #include <armtrack/store/refusion.hpp>
@@ -78,6 +79,41 @@ RefusionResult refuse_session(Database& db, SessionKey key, const RefusionOption
   res.track_id = db.add_track(key, res.track_name, res.method, settings, rows);
   res.states = rows.size();
   return res;
+}
+
+std::string report_track(Database& db, SessionKey key, std::optional<RefusionResult>* made,
+                         std::string* why_not) {
+  const auto tracks = db.tracks(key);
+  for (auto it = tracks.rbegin(); it != tracks.rend(); ++it)
+    if (it->method.find("+smooth") != std::string::npos && it->samples > 0) return it->name;
+  std::string newest = tracks.empty() ? std::string() : tracks.back().name;
+  for (auto it = tracks.rbegin(); it != tracks.rend(); ++it)
+    if (it->samples > 0) {
+      newest = it->name;
+      break;
+    }
+  const bool tried =
+      std::any_of(tracks.begin(), tracks.end(), [](const TrackRow& t) { return t.name == "smoothed"; });
+  const auto s = db.session(key);
+  // Still recording: a smoothed track now would be stale. Upper arm: the deterministic method has
+  // no smoother. Tried before (an empty "smoothed" track): the streams cannot give one.
+  if (tried || !s || s->status == SessionStatus::kOpen ||
+      s->meta.subject.imu_segment != est::ImuSegment::kForearm)
+    return newest;
+  try {
+    RefusionOptions o;
+    o.smooth = true;
+    o.name = "smoothed";
+    *made = refuse_session(db, key, o);
+    if ((*made)->states == 0) {
+      *why_not = "the smoother gave no states (no usable detections?)";
+      return newest;
+    }
+    return (*made)->track_name;
+  } catch (const std::exception& e) {
+    *why_not = e.what();
+    return newest;
+  }
 }
 
 }  // namespace armtrack::store

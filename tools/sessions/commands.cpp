@@ -115,7 +115,22 @@ int cmd_report(Database& db, const Args& a) {
     return 2;
   }
   const auto s = find(db, a.id);
-  const auto data = load_session(db, s.key, a.track);
+  std::string track = a.track;
+  if (track.empty()) {
+    std::optional<RefusionResult> made;
+    std::string why_not;
+    track = report_track(db, s.key, &made, &why_not);
+    if (made)
+      std::printf(
+          "session %lld: fused again with the offline smoother for the report (track '%s', %zu states in "
+          "%.1f s); the live estimate is --track live\n",
+          static_cast<long long>(s.key), made->track_name.c_str(), made->states, made->seconds);
+    if (!why_not.empty())
+      std::fprintf(stderr,
+                   "armtrack sessions report: could not smooth the session (%s); reporting track '%s'\n",
+                   why_not.c_str(), track.c_str());
+  }
+  const auto data = load_session(db, s.key, track);
   const auto metrics = compute_metrics(data.states);
   const auto quality = data_quality(data.states, data.detections, data.imu);
   if (!a.out.empty()) write_text_file(a.out, report_html(data, metrics, quality));

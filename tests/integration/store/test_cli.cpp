@@ -95,6 +95,36 @@ TEST(StoreCli, record_list_export_compare) {
   EXPECT_NE(run(tool() + " list --db " + db).find("0 session(s)"), std::string::npos);
 }
 
+TEST(StoreCli, report_uses_a_smoothed_refusion_made_once_and_live_on_request) {
+  TempDir dir;
+  const auto db = (dir.path / "s.db").string(), sim = (dir.path / "sim").string();
+  const auto sim_tool = std::filesystem::path(tool()).parent_path() / "armtrack-sim";
+  int rc = -1;
+  const auto made = run(sim_tool.string() + " --pattern reach --duration 8 -o " + sim, &rc);
+  ASSERT_EQ(rc, 0) << made;
+  ASSERT_EQ((run(tool() + " import " + sim + " --db " + db, &rc), rc), 0);
+  const auto report = (dir.path / "r.html").string();
+  const auto first = run(tool() + " report 1 -o " + report + " --db " + db, &rc);
+  EXPECT_EQ(rc, 0) << first;
+  EXPECT_NE(first.find("fused again with the offline smoother for the report (track 'smoothed'"),
+            std::string::npos)
+      << first;
+  const auto info = run(tool() + " info 1 --db " + db, &rc);
+  EXPECT_NE(info.find("ekf-lm+smooth"), std::string::npos) << info;
+  // The next report finds the smoothed track: no second re-fusion, the same figures.
+  const auto second = run(tool() + " report 1 -o " + report + " --db " + db, &rc);
+  EXPECT_EQ(rc, 0) << second;
+  EXPECT_EQ(second.find("fused again"), std::string::npos) << second;
+  EXPECT_NE(first.find(second), std::string::npos) << first << "\n" << second;
+  const auto tracks = run(tool() + " info 1 --db " + db);
+  ASSERT_NE(tracks.find("track smoothed"), std::string::npos) << tracks;
+  EXPECT_EQ(tracks.find("track smoothed"), tracks.rfind("track smoothed")) << tracks;  // made once
+  // --track names the track: the live one is not re-fused.
+  const auto live = run(tool() + " report 1 --track live -o " + report + " --db " + db, &rc);
+  EXPECT_EQ(rc, 0) << live;
+  EXPECT_EQ(live.find("fused again"), std::string::npos) << live;
+}
+
 TEST(StoreCli, refuses_a_foreign_file_given_as_db) {
   TempDir dir;
   const auto f = dir.path / "notes.txt";

@@ -28,6 +28,15 @@ struct RefusionResult {
 /// unknown session, estimator failure).
 RefusionResult refuse_session(Database& db, SessionKey key, const RefusionOptions& options);
 
+/// The track a report uses when none is named. The causal live track can be tens of centimetres off
+/// where the filter took the wrong root (an elbow range of 119 deg for a true 34 deg, on a simulated
+/// circle); the smoother's is several times closer. So: the newest smoothed track; else, for a
+/// finished session with a forearm IMU, a smoothed re-fusion made now and stored as "smoothed" (so
+/// the next report finds it); else the newest track ("" when there is none). `made` is set when a
+/// re-fusion ran; `why_not` says why one could not be made (its failure), else stays empty.
+std::string report_track(Database& db, SessionKey key, std::optional<RefusionResult>* made,
+                         std::string* why_not);
+
 const char* method_name(est::Method method);
 std::optional<est::Method> parse_method(const std::string& name);
 
