@@ -1,7 +1,8 @@
-#include <algorithm>
 #include <armtrack/estimator/batch.hpp>
 #include <armtrack/store/export.hpp>
 #include <armtrack/store/refusion.hpp>
+
+#include <algorithm>
 #include <chrono>
 
 namespace armtrack::store {
@@ -106,6 +107,7 @@ std::string report_track(Database& db, SessionKey key, std::optional<RefusionRes
     o.name = "smoothed";
     *made = refuse_session(db, key, o);
     if ((*made)->states == 0) {
+      made->reset();  // stored empty (so it is not tried again), but nothing to report from
       *why_not = "the smoother gave no states (no usable detections?)";
       return newest;
     }
