@@ -85,14 +85,13 @@ RefusionResult refuse_session(Database& db, SessionKey key, const RefusionOption
 std::string report_track(Database& db, SessionKey key, std::optional<RefusionResult>* made,
                          std::string* why_not) {
   const auto tracks = db.tracks(key);
-  for (auto it = tracks.rbegin(); it != tracks.rend(); ++it)
-    if (it->method.find("+smooth") != std::string::npos && it->samples > 0) return it->name;
-  std::string newest = tracks.empty() ? std::string() : tracks.back().name;
-  for (auto it = tracks.rbegin(); it != tracks.rend(); ++it)
-    if (it->samples > 0) {
-      newest = it->name;
-      break;
-    }
+  std::string newest;  // the newest track with states
+  for (auto it = tracks.rbegin(); it != tracks.rend(); ++it) {
+    if (it->samples == 0) continue;
+    if (it->method.find("+smooth") != std::string::npos) return it->name;
+    if (newest.empty()) newest = it->name;
+  }
+  if (newest.empty() && !tracks.empty()) newest = tracks.back().name;
   const bool tried =
       std::any_of(tracks.begin(), tracks.end(), [](const TrackRow& t) { return t.name == "smoothed"; });
   const auto s = db.session(key);

@@ -81,7 +81,8 @@ vm_addmod() {
 }
 
 # Dynamically linked host binaries with every shared library they load, at the same paths in the
-# guest (so RUNPATHs and the loader's default directories hold there too).
+# guest, so that RUNPATHs and the loader's built-in folders (/lib/x86_64-linux-gnu, ...) find them
+# there too without an ld.so.cache.
 vm_add_binary() {
     local b lib
     for b in "$@"; do

@@ -36,7 +36,6 @@ vm_add_binary "$BIN/armtrack-vision-node" "$BIN/armtrack-monitor"
 mkdir -p "$IR/out"  # the guest's logs (the initramfs is RAM; a tmpfs on /tmp would hide a build under /tmp)
 cp "$CONFIG" "$IR/cyclonedds.xml"
 cp "$SIM/model.yaml" "$IR/model.yaml"
-LIBDIRS=$(cd "$IR" && find . -name '*.so*' -printf '/%h\n' | sed 's|^/\./|/|' | sort -u | tr '\n' ':')
 # vivid: one device, a video capture node only, one webcam input.
 cat >"$IR/init" <<INIT
 #!/bin/busybox sh
@@ -49,17 +48,16 @@ done
 ip link set lo up
 for i in 1 2 3 4 5 6 7 8 9 10; do [ -e /dev/video0 ] && break; sleep 1; done
 ls -l /dev/video0 || echo "V4L2-INIT: no /dev/video0"
-export CYCLONEDDS_URI=file:///cyclonedds.xml HOME=/out LD_LIBRARY_PATH=$LIBDIRS
-B=$BIN
-\$B/armtrack-vision-node --device /dev/video0 --model /model.yaml --health-period 0.5 --reopen-delay 0.5 >/out/node.log 2>&1 &
+export CYCLONEDDS_URI=file:///cyclonedds.xml HOME=/out
+$BIN/armtrack-vision-node --device /dev/video0 --model /model.yaml --health-period 0.5 --reopen-delay 0.5 >/out/node.log 2>&1 &
 node=\$!
-\$B/armtrack-monitor --duration 20 --interval 5 --json >/out/mon1.json 2>/out/mon1.err
+$BIN/armtrack-monitor --duration 20 --interval 5 --json >/out/mon1.json 2>/out/mon1.err
 echo "V4L2-STEP: unplug"
 echo vivid.0 >/sys/bus/platform/drivers/vivid/unbind
 sleep 4
 echo "V4L2-STEP: plug back"
 echo vivid.0 >/sys/bus/platform/drivers/vivid/bind
-\$B/armtrack-monitor --duration 20 --interval 5 --json >/out/mon2.json 2>/out/mon2.err
+$BIN/armtrack-monitor --duration 20 --interval 5 --json >/out/mon2.json 2>/out/mon2.err
 kill -INT \$node; wait \$node; echo "V4L2-NODE-EXIT: \$?"
 echo "V4L2-LOG-BEGIN node"; cat /out/node.log; echo "V4L2-LOG-END"
 echo "V4L2-LOG-BEGIN mon1"; tail -n 1 /out/mon1.json; cat /out/mon1.err; echo "V4L2-LOG-END"
