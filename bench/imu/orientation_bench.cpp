@@ -39,6 +39,7 @@ struct Loaded {
   imu::RawImu imu;
   std::vector<Eigen::Quaterniond> ref;
   std::vector<bool> use;
+  std::vector<bool> seen;  ///< the reference is there
   double ts = 0;
   Eigen::Vector3d rest_bias = Eigen::Vector3d::Zero();
   size_t first_moving = 0;
@@ -53,6 +54,7 @@ Loaded load(const std::string& path) {
                qy = t.require("ref_qy"), qz = t.require("ref_qz");
   l.ref.resize(n);
   l.use.resize(n);
+  l.seen.resize(n);
   size_t rest_n = 0;
   bool moved = false;
   for (size_t k = 0; k < n; ++k) {
@@ -62,6 +64,7 @@ Loaded load(const std::string& path) {
                   : Eigen::Quaterniond::Identity();
     const bool moving = t.columns[mv][k] > 0.5;
     l.use[k] = ok && moving;
+    l.seen[k] = ok;
     moved = moved || moving;
     if (!moved) {
       l.rest_bias += l.imu.gyr[k];
@@ -110,6 +113,77 @@ Best best_madgwick(const Loaded& l, bool rest_bias) {
     if (e.total_deg < b.e.total_deg) b = {e, beta};
   }
   return b;
+}
+
+/// Where the 6D error comes from: the gyro bias during the movement fitted to the optical reference
+/// (constant bias, least squares over 2 s windows of strapdown integration), beside the initial
+/// rest's average and the filter's own estimate; the vertical's spread in the sensor frame (the
+/// bias along a vertical that never moves in the sensor frame cannot be learned from the
+/// accelerometer); and the heading drift that the filter's bias error along the vertical predicts,
+/// beside the drift measured against the reference.
+struct Diagnosis {
+  Eigen::Vector3d fitted = Eigen::Vector3d::Zero(), filter = Eigen::Vector3d::Zero();
+  Eigen::Vector3d fitted_rest = Eigen::Vector3d::Zero();  ///< the same fit over the initial rest
+  Eigen::Vector3d mean_vertical_B = Eigen::Vector3d::Zero();
+  double predicted_drift_dps = 0, measured_drift_dps = 0, movement_s = 0;
+};
+
+Diagnosis diagnose(const Loaded& l, const imu::VqfParams& p) {
+  Diagnosis d;
+  const size_t n = l.imu.t.size();
+  // Constant bias b over windows [k0, k1] where the reference is seen at both ends: the rotation
+  // integrated from the raw rates, q, against the reference's, q_ref; q_true ~= Exp(-J b) q with
+  // J = sum of the rotations to each sample times ts (frame of k0).
+  // The same fit over the initial rest checks the method: it must give the rest's average.
+  const size_t w = static_cast<size_t>(2.0 / l.ts);
+  auto fit = [&](size_t from, size_t to, const std::vector<bool>& ok) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d B = Eigen::Vector3d::Zero();
+    for (size_t k0 = from; k0 + w < to; k0 += w) {
+      const size_t k1 = k0 + w;
+      if (!ok[k0] || !ok[k1]) continue;
+      Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+      Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+      for (size_t k = k0; k < k1; ++k) {
+        J += q.toRotationMatrix() * l.ts;
+        const double a = l.imu.gyr[k].norm() * l.ts;
+        if (a > 0) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(a, l.imu.gyr[k].normalized()));
+      }
+      const Eigen::AngleAxisd r(l.ref[k0].conjugate() * l.ref[k1] * q.conjugate());
+      const double angle = std::remainder(r.angle(), 2 * M_PI);
+      A += J.transpose() * J;
+      B -= J.transpose() * (angle * r.axis());
+    }
+    return Eigen::Vector3d(A.ldlt().solve(B));
+  };
+  d.fitted = fit(l.first_moving, n, l.use);
+  d.fitted_rest = fit(0, l.first_moving, l.seen);
+  // The filter's bias and heading error over the scored samples; the drift is the heading error's
+  // least-squares slope in time.
+  imu::VqfFilter f(l.ts, p);
+  double st = 0, sh = 0, stt = 0, sth = 0, m = 0, h_prev = 0;
+  bool first = true;
+  for (size_t k = 0; k < n; ++k) {
+    f.update(l.imu.gyr[k], l.imu.acc[k]);
+    if (!l.use[k]) continue;
+    Eigen::Quaterniond e = f.quat6d() * l.ref[k].conjugate();
+    double h = 2 * std::atan2(e.z(), e.w());
+    if (!first) h = h_prev + std::remainder(h - h_prev, 2 * M_PI);  // unwrapped
+    first = false;
+    h_prev = h;
+    const double t = l.imu.t[k];
+    st += t, sh += h, stt += t * t, sth += t * h, m += 1;
+    d.filter += f.bias();
+    d.mean_vertical_B += l.ref[k].conjugate() * Eigen::Vector3d::UnitZ();
+  }
+  if (m < 2) return d;
+  d.filter /= m;
+  d.mean_vertical_B /= m;
+  d.measured_drift_dps = (m * sth - st * sh) / (m * stt - st * st) * 180 / M_PI;
+  // Heading = rotation about the earth's vertical; a bias error e_B adds -e_B . z_B to its rate.
+  d.predicted_drift_dps = -(d.filter - d.fitted).dot(d.mean_vertical_B) * 180 / M_PI;
+  d.movement_s = m * l.ts;
+  return d;
 }
 
 }  // namespace
@@ -219,6 +293,31 @@ int run_orientation(const std::string& broad_dir, bool sweep) {
         a.total_deg, a.inclination_deg, b.total_deg, b.inclination_deg, c.total_deg, c.inclination_deg,
         target, ok_total && ok_incl ? "ok" : "MISSED", ms, l.imu.t.size());
   }
+  std::printf(
+      "\nWhere the 6D error comes from (gyro bias in deg/s, sensor frame; 'fitted': a constant bias\n"
+      "fitted to the optical reference over the movement, 2 s windows of strapdown integration):\n");
+  std::printf("%-17s| %-23s| %-23s| %-23s| %-23s| %-9s| %-21s|\n", "trial", "fitted, movement",
+              "fitted, initial rest", "average, initial rest", "filter (B), movement", "vertical",
+              "heading drift deg/s");
+  std::printf("%-17s| %-23s| %-23s| %-23s| %-23s| %-9s| %-21s|\n", "", "", "", "", "", "spread",
+              "predicted measured");
+  for (const Trial& tr : kTrials) {
+    const Loaded l = load((std::filesystem::path(broad_dir) / tr.file).string());
+    const Diagnosis d = diagnose(l, default_params());
+    const Eigen::Vector3d fit = d.fitted * 180 / M_PI, fit_rest = d.fitted_rest * 180 / M_PI,
+                          rest = l.rest_bias * 180 / M_PI, flt = d.filter * 180 / M_PI;
+    std::printf(
+        "%-17s| %7.3f %7.3f %7.3f | %7.3f %7.3f %7.3f | %7.3f %7.3f %7.3f | %7.3f %7.3f %7.3f | %8.2f | "
+        "%9.4f %9.4f  |\n",
+        tr.label, fit.x(), fit.y(), fit.z(), fit_rest.x(), fit_rest.y(), fit_rest.z(), rest.x(), rest.y(),
+        rest.z(), flt.x(), flt.y(), flt.z(), 1.0 - d.mean_vertical_B.norm(), d.predicted_drift_dps,
+        d.measured_drift_dps);
+  }
+  std::printf(
+      "  vertical spread: 1 - |mean of the vertical in the sensor frame|; near 0, the same sensor axis\n"
+      "  stays vertical and the bias along it is unobservable without a magnetometer (it only turns the\n"
+      "  heading). predicted: the drift that (fitted - filter) along the vertical gives; a linear drift\n"
+      "  of D deg/s over T s is D*T/sqrt(12) deg RMS once the constant heading offset is removed.\n");
   if (sweep) tune(broad_dir);
   return missed;
 }

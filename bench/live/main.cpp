@@ -108,6 +108,7 @@ std::string patient_list(const std::string& prefix, int64_t n) {
 
 struct LoadResult {
   Figures latency;
+  Figures to_fusion_write, second_hop;  // the two parts of `latency`
   std::map<std::string, uint64_t> per_patient;
   uint64_t deadline_missed = 0;
   double fusion_cpu_s = 0.0;
@@ -139,6 +140,9 @@ struct Receiver {
     for (const auto& s : got) {
       if (!s.info.valid_data) continue;
       lat.add(static_cast<double>(now - s.data.t_input_source_ns) * 1e-3);
+      // The fusion node writes ArmState with its publication time as the source timestamp.
+      to_fusion_write.add(static_cast<double>(s.info.source_timestamp - s.data.t_input_source_ns) * 1e-3);
+      second_hop.add(static_cast<double>(now - s.info.source_timestamp) * 1e-3);
       ++per_patient[s.data.patient_id];
     }
   }
@@ -146,6 +150,8 @@ struct Receiver {
   std::mutex mutex;
   bool measuring = false;
   live::LatencyStats lat{1 << 21};
+  live::LatencyStats to_fusion_write{1 << 21};  ///< IMU publication -> ArmState write (hop 1 + the node)
+  live::LatencyStats second_hop{1 << 21};       ///< ArmState write -> receipt here (hop 2)
   std::map<std::string, uint64_t> per_patient;
   std::vector<dds::Sample<armtrack_msg_ArmState>> got;
 };
@@ -206,7 +212,12 @@ LoadResult run(const std::string& sim, const std::string& prefix, int64_t patien
   r.fusion_cpu_s = fusion.cpu_seconds() - cpu0;
   r.deadline_missed = reader.requested_deadline_missed().total_count - dl0;
   r.fusion_alive = fusion.running();
-  r.latency = {lat.percentile(0.5), lat.percentile(0.99), lat.max(), lat.count()};
+  auto figures = [](const live::LatencyStats& l) -> Figures {
+    return {l.percentile(0.5), l.percentile(0.99), l.max(), l.count()};
+  };
+  r.latency = figures(lat);
+  r.to_fusion_write = figures(rx.to_fusion_write);
+  r.second_hop = figures(rx.second_hop);
   feed.stop();
   fusion.stop();
   return r;
@@ -248,6 +259,11 @@ int main(int argc, char** argv) {
   std::printf("   %-34s %10.1f %10.1f %10.1f   target median <= 200, p99 <= 2000\n",
               "armtrack, listeners (the default)", one.latency.p50_us, one.latency.p99_us,
               one.latency.max_us);
+  std::printf("   %-34s %10.1f %10.1f %10.1f   (hop 1 + the node's estimate, to its write call)\n",
+              "  of which: to the fusion's write", one.to_fusion_write.p50_us, one.to_fusion_write.p99_us,
+              one.to_fusion_write.max_us);
+  std::printf("   %-34s %10.1f %10.1f %10.1f   (hop 2 alone)\n", "  of which: write -> receipt",
+              one.second_hop.p50_us, one.second_hop.p99_us, one.second_hop.max_us);
   std::printf("   %-34s %10.1f %10.1f %10.1f   (--receive waitset: a thread hand-over per hop)\n",
               "armtrack, waitsets", one_ws.latency.p50_us, one_ws.latency.p99_us, one_ws.latency.max_us);
   std::printf("   %-34s %10.1f %10.1f %10.1f   (same run, ONE hop; ddsperf prints half its round trip)\n",
