@@ -2,9 +2,11 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace armtrack::imu {
 namespace {
@@ -40,7 +42,7 @@ size_t RawTable::require(const std::string& name) const {
   throw TableError(source + ":1:1: expected a column '" + name + "' in the header, got none");
 }
 
-RawTable read_table(const std::string& path) {
+RawTable read_table(const std::string& path, bool skip_bad_rows) {
   const std::string data = slurp(path);
   RawTable t;
   t.source = path;
@@ -67,56 +69,87 @@ RawTable read_table(const std::string& path) {
     b = e + 1;
   }
   t.columns.resize(t.names.size());
+  std::vector<double> row(t.names.size());
   while (next_line(l)) {
     if (l.empty()) continue;
+    // The row is parsed whole first, so that a bad one adds nothing to any column.
+    std::optional<SkippedRow> bad;
+    std::vector<std::pair<size_t, std::string>> text;  // this row's non-numeric cells
     size_t b = 0;
-    for (size_t c = 0; c < t.names.size(); ++c) {
+    for (size_t c = 0; c < t.names.size() && !bad; ++c) {
       size_t e = l.find(',', b);
       if (e == std::string_view::npos) {
-        if (c + 1 < t.names.size())
-          throw TableError(where(path, line, l.size() + 1) + ": expected " + std::to_string(t.names.size()) +
-                           " cells, got " + std::to_string(c + 1));
+        if (c + 1 < t.names.size()) {
+          bad = SkippedRow{
+              line, c + 2,
+              "expected " + std::to_string(t.names.size()) + " cells, got " + std::to_string(c + 1)};
+          break;
+        }
         e = l.size();
       }
       double v = std::numeric_limits<double>::quiet_NaN();
       if (e > b) {
         auto [p, ec] = std::from_chars(l.data() + b, l.data() + e, v);
-        if (ec != std::errc() || p != l.data() + e)
-          throw TableError(where(path, line, b + 1) + ": expected a number in column '" + t.names[c] +
-                           "', got '" + std::string(l.substr(b, e - b)) + "'");
+        if (ec != std::errc() || p != l.data() + e) {
+          v = std::numeric_limits<double>::quiet_NaN();
+          text.emplace_back(c, std::string(l.substr(b, e - b)));
+        }
       }
-      t.columns[c].push_back(v);
+      row[c] = v;
       b = e + 1;
     }
+    if (bad) {
+      if (!skip_bad_rows) throw TableError(where(path, bad->line, bad->column) + ": " + bad->what);
+      t.skipped.push_back(std::move(*bad));
+      continue;
+    }
+    for (auto& [c, cell] : text) t.text_cells[{t.lines.size(), c}] = std::move(cell);
+    for (size_t c = 0; c < t.names.size(); ++c) t.columns[c].push_back(row[c]);
+    t.lines.push_back(line);
   }
   return t;
 }
 
-RawImu raw_imu_from_table(const RawTable& table) {
+RawImu raw_imu_from_table(const RawTable& table, bool skip_bad_rows) {
   const char* need[] = {"t", "gx", "gy", "gz", "ax", "ay", "az"};
   size_t idx[7];
   for (int i = 0; i < 7; ++i) idx[i] = table.require(need[i]);
   const auto mx = table.find("mx"), my = table.find("my"), mz = table.find("mz");
   const bool has_mag = mx && my && mz;
   RawImu r;
+  r.skipped = table.skipped;
   const size_t n = table.rows();
   r.t.reserve(n);
   r.gyr.reserve(n);
   r.acc.reserve(n);
   for (size_t k = 0; k < n; ++k) {
-    for (int i = 0; i < 7; ++i)
-      if (!std::isfinite(table.columns[idx[i]][k]))
-        throw TableError(where(table.source, k + 2, idx[i] + 1) + ": expected a finite number in column '" +
-                         need[i] + "', got an empty or non-finite cell");
+    const size_t line = k < table.lines.size() ? table.lines[k] : k + 2;
+    std::optional<SkippedRow> bad;
+    for (int i = 0; i < 7 && !bad; ++i) {
+      if (std::isfinite(table.columns[idx[i]][k])) continue;
+      const auto text = table.text_cells.find({k, idx[i]});
+      bad = SkippedRow{line, idx[i] + 1,
+                       text != table.text_cells.end() ? std::string("expected a number in column '") +
+                                                            need[i] + "', got '" + text->second + "'"
+                                                      : std::string("expected a finite number in column '") +
+                                                            need[i] + "', got an empty or non-finite cell"};
+    }
     const double t = table.columns[idx[0]][k];
-    if (!r.t.empty() && t <= r.t.back())
-      throw TableError(where(table.source, k + 2, idx[0] + 1) + ": expected t > " +
-                       std::to_string(r.t.back()) + ", got " + std::to_string(t));
+    if (!bad && !r.t.empty() && t <= r.t.back())
+      bad = SkippedRow{line, idx[0] + 1,
+                       "expected t > " + std::to_string(r.t.back()) + ", got " + std::to_string(t)};
+    if (bad) {
+      if (!skip_bad_rows) throw TableError(where(table.source, bad->line, bad->column) + ": " + bad->what);
+      r.skipped.push_back(std::move(*bad));
+      continue;
+    }
     r.t.push_back(t);
     r.gyr.emplace_back(table.columns[idx[1]][k], table.columns[idx[2]][k], table.columns[idx[3]][k]);
     r.acc.emplace_back(table.columns[idx[4]][k], table.columns[idx[5]][k], table.columns[idx[6]][k]);
     if (has_mag) r.mag.emplace_back(table.columns[*mx][k], table.columns[*my][k], table.columns[*mz][k]);
   }
+  std::stable_sort(r.skipped.begin(), r.skipped.end(),
+                   [](const SkippedRow& a, const SkippedRow& b) { return a.line < b.line; });
   return r;
 }
 

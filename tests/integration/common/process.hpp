@@ -5,7 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -20,6 +22,17 @@ namespace armtrack::testing {
 inline std::string bin_dir() {
   const char* d = std::getenv("ARMTRACK_BIN_DIR");
   return d ? d : "build/bin";
+}
+
+/// Runs a shell command, returns what it printed (stdout and stderr); its exit code into *rc.
+inline std::string run_command(const std::string& cmd, int* rc = nullptr) {
+  std::string out;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = p ? ::pclose(p) : -1;
+  if (rc) *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
 }
 
 /// A child process; killed (SIGKILL) and reaped on destruction if still running.

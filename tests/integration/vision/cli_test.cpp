@@ -18,21 +18,14 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include "common/process.hpp"
+
+using armtrack::testing::run_command;
 
 using namespace armtrack;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string run(const std::string& cmd, int* rc) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? ::pclose(p) : -1;
-  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
 
 std::string armtrack_cmd() {
   const char* bin = std::getenv("ARMTRACK_BIN_DIR");
@@ -80,7 +73,7 @@ TEST(VisionCli, calibrate_intrinsics_on_opencv_chessboards_writes_camera_yaml) {
   TempDir dir;
   const auto out = dir.path / "camera.yaml";
   int rc = -1;
-  const auto said = run(
+  const auto said = run_command(
       armtrack_cmd() + " calibrate intrinsics --board 9x6 --square 0.025" + images + " -o " + out.string(),
       &rc);
   ASSERT_EQ(rc, 0) << said;
@@ -109,11 +102,11 @@ TEST(VisionCli, calibrate_extrinsics_on_a_rendered_patch_gives_its_pose) {
   cv::imwrite((dir.path / "patch.png").string(), vision::render_patch_view(cam, R_cp, t_cp, patch, 0));
   int rc = -1;
   const auto out = dir.path / "camera.yaml";
-  const auto said =
-      run(armtrack_cmd() + " calibrate extrinsics --camera " + (dir.path / "intrinsics.yaml").string() +
-              " --image " + (dir.path / "patch.png").string() + " --patch-size 0.08 --imu-quat 1,0,0,0 -o " +
-              out.string(),
-          &rc);
+  const auto said = run_command(armtrack_cmd() + " calibrate extrinsics --camera " +
+                                    (dir.path / "intrinsics.yaml").string() + " --image " +
+                                    (dir.path / "patch.png").string() +
+                                    " --patch-size 0.08 --imu-quat 1,0,0,0 -o " + out.string(),
+                                &rc);
   ASSERT_EQ(rc, 0) << said;
   const auto got = io::read_camera_yaml(out);
   // IMU frame = earth frame (identity quaternion): the world is the patch frame, so the camera pose
@@ -131,15 +124,16 @@ TEST(VisionCli, sim_video_then_track_writes_detections_near_the_wrist) {
   TempDir dir;
   const auto s = dir.path / "s";
   int rc = -1;
-  const auto sim = run(armtrack_cmd() + " sim --pattern reach --duration 3 --video -o " + s.string(), &rc);
+  const auto sim =
+      run_command(armtrack_cmd() + " sim --pattern reach --duration 3 --video -o " + s.string(), &rc);
   ASSERT_EQ(rc, 0) << sim;
   for (const char* f : {"video.avi", "frames.csv", "colour_samples.csv", "wrist_px.csv"})
     ASSERT_TRUE(fs::exists(s / f)) << f << "\n" << sim;
   const auto det = dir.path / "detections.csv";
-  const auto said = run(armtrack_cmd() + " track " + (s / "video.avi").string() + " --frames " +
-                            (s / "frames.csv").string() + " --colour-samples " +
-                            (s / "colour_samples.csv").string() + " -o " + det.string(),
-                        &rc);
+  const auto said = run_command(armtrack_cmd() + " track " + (s / "video.avi").string() + " --frames " +
+                                    (s / "frames.csv").string() + " --colour-samples " +
+                                    (s / "colour_samples.csv").string() + " -o " + det.string(),
+                                &rc);
   ASSERT_EQ(rc, 0) << said;
   const auto d = rows(det), w = rows(s / "wrist_px.csv");  // t,u,v and frame,t,u,v,occluded,...
   ASSERT_EQ(d.size(), w.size()) << said;

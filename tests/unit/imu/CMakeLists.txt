@@ -1,3 +1,3 @@
 armtrack_add_gtest(NAME imu_unit_test
-  SOURCES dbc_test.cpp assembler_test.cpp candump_test.cpp clock_test.cpp orientation_test.cpp
+  SOURCES dbc_test.cpp assembler_test.cpp candump_test.cpp clock_test.cpp orientation_test.cpp raw_table_test.cpp
   LIBS armtrack_imu)
