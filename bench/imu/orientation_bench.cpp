@@ -261,6 +261,7 @@ int run_orientation(const std::string& broad_dir, bool sweep) {
   std::printf("%-17s| %-21s| %-21s| %-12s| %-12s| %-12s|\n", "", "total incl  beta", "total incl  beta",
               "total incl", "total incl", "total incl");
   int missed = 0;
+  std::vector<Loaded> loaded;  // kept for the diagnosis below
   for (const Trial& tr : kTrials) {
     const std::string path = (std::filesystem::path(broad_dir) / tr.file).string();
     Loaded l;
@@ -292,6 +293,7 @@ int run_orientation(const std::string& broad_dir, bool sweep) {
         tr.label, m.e.total_deg, m.e.inclination_deg, m.beta, mr.e.total_deg, mr.e.inclination_deg, mr.beta,
         a.total_deg, a.inclination_deg, b.total_deg, b.inclination_deg, c.total_deg, c.inclination_deg,
         target, ok_total && ok_incl ? "ok" : "MISSED", ms, l.imu.t.size());
+    loaded.push_back(std::move(l));
   }
   std::printf(
       "\nWhere the 6D error comes from (gyro bias in deg/s, sensor frame; 'fitted': a constant bias\n"
@@ -301,8 +303,9 @@ int run_orientation(const std::string& broad_dir, bool sweep) {
               "heading drift deg/s");
   std::printf("%-17s| %-23s| %-23s| %-23s| %-23s| %-9s| %-21s|\n", "", "", "", "", "", "spread",
               "predicted measured");
-  for (const Trial& tr : kTrials) {
-    const Loaded l = load((std::filesystem::path(broad_dir) / tr.file).string());
+  for (size_t i = 0; i < loaded.size(); ++i) {
+    const Trial& tr = kTrials[i];
+    const Loaded& l = loaded[i];
     const Diagnosis d = diagnose(l, default_params());
     const Eigen::Vector3d fit = d.fitted * 180 / M_PI, fit_rest = d.fitted_rest * 180 / M_PI,
                           rest = l.rest_bias * 180 / M_PI, flt = d.filter * 180 / M_PI;

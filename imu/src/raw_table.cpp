@@ -29,6 +29,12 @@ std::string slurp(const std::string& path) {
   return data;
 }
 
+// A bad row: an error (strict reading) or a row left out and listed (lenient reading).
+void reject(SkippedRow bad, bool skip_bad_rows, const std::string& src, std::vector<SkippedRow>& skipped) {
+  if (!skip_bad_rows) throw TableError(where(src, bad.line, bad.column) + ": " + bad.what);
+  skipped.push_back(std::move(bad));
+}
+
 }  // namespace
 
 std::optional<size_t> RawTable::find(const std::string& name) const {
@@ -99,8 +105,7 @@ RawTable read_table(const std::string& path, bool skip_bad_rows) {
       b = e + 1;
     }
     if (bad) {
-      if (!skip_bad_rows) throw TableError(where(path, bad->line, bad->column) + ": " + bad->what);
-      t.skipped.push_back(std::move(*bad));
+      reject(std::move(*bad), skip_bad_rows, path, t.skipped);
       continue;
     }
     for (auto& [c, cell] : text) t.text_cells[{t.lines.size(), c}] = std::move(cell);
@@ -123,7 +128,7 @@ RawImu raw_imu_from_table(const RawTable& table, bool skip_bad_rows) {
   r.gyr.reserve(n);
   r.acc.reserve(n);
   for (size_t k = 0; k < n; ++k) {
-    const size_t line = k < table.lines.size() ? table.lines[k] : k + 2;
+    const size_t line = table.lines[k];
     std::optional<SkippedRow> bad;
     for (int i = 0; i < 7 && !bad; ++i) {
       if (std::isfinite(table.columns[idx[i]][k])) continue;
@@ -139,8 +144,7 @@ RawImu raw_imu_from_table(const RawTable& table, bool skip_bad_rows) {
       bad = SkippedRow{line, idx[0] + 1,
                        "expected t > " + std::to_string(r.t.back()) + ", got " + std::to_string(t)};
     if (bad) {
-      if (!skip_bad_rows) throw TableError(where(table.source, bad->line, bad->column) + ": " + bad->what);
-      r.skipped.push_back(std::move(*bad));
+      reject(std::move(*bad), skip_bad_rows, table.source, r.skipped);
       continue;
     }
     r.t.push_back(t);

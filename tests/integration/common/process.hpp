@@ -1,5 +1,6 @@
 #pragma once
-// Child processes for integration tests: spawn, wait with a timeout, kill. Header-only, POSIX.
+// Child processes for integration tests: spawn, wait with a timeout, kill; shell commands with their
+// output. Header-only, POSIX.
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>

@@ -4,7 +4,6 @@
 #include <armtrack/io/session_folder.hpp>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,20 +12,12 @@
 #include <vector>
 
 #include "common/process.hpp"
+#include "test_dir.hpp"
 
 using armtrack::testing::run_command;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("armtrack_orient_cli_" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
 
 std::string armtrack_bin() { return armtrack::testing::bin_dir() + "/armtrack"; }
 
@@ -49,13 +40,13 @@ double angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 }  // namespace
 
 TEST(OrientCli, bad_rows_are_named_and_skipped_good_rows_kept_a_lost_row_bridged) {
-  TempDir dir;
+  armtrack::io::testing::TempDir dir;
   int rc = -1;
   // The simulator's imu.csv is a raw recording with extra columns (its quaternion: ignored).
-  const auto sim =
-      run_command(armtrack_bin() + " sim --pattern circle --duration 6 -o " + (dir.path / "s").string(), &rc);
+  const auto sim = run_command(
+      armtrack_bin() + " sim --pattern circle --duration 6 -o " + (dir.path() / "s").string(), &rc);
   ASSERT_EQ(rc, 0) << sim;
-  const auto clean = lines_of(dir.path / "s/imu.csv");
+  const auto clean = lines_of(dir.path() / "s/imu.csv");
   ASSERT_GT(clean.size(), 500u);
 
   // Four bad rows inserted after file lines 100, 200, 300 and 400 (the header is line 1).
@@ -64,23 +55,23 @@ TEST(OrientCli, bad_rows_are_named_and_skipped_good_rows_kept_a_lost_row_bridged
   bad.insert(bad.begin() + 300, "0.001,1,0,0,0,0,0,9.8,0,0,0");  // time going backwards
   bad.insert(bad.begin() + 200, "2.5,1,0,0,0,0,0,9.8,0,nan,0");  // a NaN rate (gy)
   bad.insert(bad.begin() + 100, "1.5,1,0,0,0,0,0,9.8,0,0,abc");  // text for gz
-  write_lines(dir.path / "bad.csv", bad);
-  write_lines(dir.path / "clean.csv", clean);
+  write_lines(dir.path() / "bad.csv", bad);
+  write_lines(dir.path() / "clean.csv", clean);
   std::vector<std::string> gap = clean;
   gap.erase(gap.begin() + 250);  // one good row lost
-  write_lines(dir.path / "gap.csv", gap);
+  write_lines(dir.path() / "gap.csv", gap);
 
-  const auto said_clean = run_command(armtrack_bin() + " orient " + (dir.path / "clean.csv").string() +
-                                          " -o " + (dir.path / "q_clean.csv").string(),
+  const auto said_clean = run_command(armtrack_bin() + " orient " + (dir.path() / "clean.csv").string() +
+                                          " -o " + (dir.path() / "q_clean.csv").string(),
                                       &rc);
   ASSERT_EQ(rc, 0) << said_clean;
   EXPECT_NE(said_clean.find("0 rows skipped, 0 missing samples bridged"), std::string::npos) << said_clean;
 
-  const auto said_bad = run_command(armtrack_bin() + " orient " + (dir.path / "bad.csv").string() + " -o " +
-                                        (dir.path / "q_bad.csv").string(),
+  const auto said_bad = run_command(armtrack_bin() + " orient " + (dir.path() / "bad.csv").string() + " -o " +
+                                        (dir.path() / "q_bad.csv").string(),
                                     &rc);
   ASSERT_EQ(rc, 0) << said_bad;
-  const std::string f = (dir.path / "bad.csv").string();
+  const std::string f = (dir.path() / "bad.csv").string();
   // Line numbers in bad.csv: each insertion shifts the later ones by one.
   for (const std::string& w : {f + ":101:11: expected a number in column 'gz', got 'abc' (row skipped)",
                                f + ":202:10: expected a finite number in column 'gy'",
@@ -88,15 +79,15 @@ TEST(OrientCli, bad_rows_are_named_and_skipped_good_rows_kept_a_lost_row_bridged
     EXPECT_NE(said_bad.find("warning: " + w), std::string::npos) << w << "\n" << said_bad;
   EXPECT_NE(said_bad.find("4 rows skipped, 0 missing samples bridged"), std::string::npos) << said_bad;
   // Nothing good was lost: the same output as without the bad rows.
-  EXPECT_EQ(lines_of(dir.path / "q_bad.csv"), lines_of(dir.path / "q_clean.csv"));
+  EXPECT_EQ(lines_of(dir.path() / "q_bad.csv"), lines_of(dir.path() / "q_clean.csv"));
 
-  const auto said_gap = run_command(armtrack_bin() + " orient " + (dir.path / "gap.csv").string() + " -o " +
-                                        (dir.path / "q_gap.csv").string(),
+  const auto said_gap = run_command(armtrack_bin() + " orient " + (dir.path() / "gap.csv").string() + " -o " +
+                                        (dir.path() / "q_gap.csv").string(),
                                     &rc);
   ASSERT_EQ(rc, 0) << said_gap;
   EXPECT_NE(said_gap.find("0 rows skipped, 1 missing samples bridged"), std::string::npos) << said_gap;
-  const auto q_clean = armtrack::io::read_imu_csv(dir.path / "q_clean.csv");
-  const auto q_gap = armtrack::io::read_imu_csv(dir.path / "q_gap.csv");
+  const auto q_clean = armtrack::io::read_imu_csv(dir.path() / "q_clean.csv");
+  const auto q_gap = armtrack::io::read_imu_csv(dir.path() / "q_gap.csv");
   ASSERT_EQ(q_gap.size() + 1, q_clean.size());
   for (size_t k = 0, j = 0; k < q_gap.size(); ++k, ++j) {
     if (j == 249) ++j;  // the lost row: vector index 250 is file line 251, sample index 249
@@ -106,20 +97,20 @@ TEST(OrientCli, bad_rows_are_named_and_skipped_good_rows_kept_a_lost_row_bridged
 }
 
 TEST(OrientCli, a_file_without_good_rows_or_a_missing_file_is_said_plainly) {
-  TempDir dir;
-  write_lines(dir.path / "none.csv", {"t,gx,gy,gz,ax,ay,az", "x,0,0,0,0,0,9.8", "0.01,0,0"});
+  armtrack::io::testing::TempDir dir;
+  write_lines(dir.path() / "none.csv", {"t,gx,gy,gz,ax,ay,az", "x,0,0,0,0,0,9.8", "0.01,0,0"});
   int rc = -1;
-  const auto none = run_command(
-      armtrack_bin() + " orient " + (dir.path / "none.csv").string() + " -o " + (dir.path / "q.csv").string(),
-      &rc);
+  const auto none = run_command(armtrack_bin() + " orient " + (dir.path() / "none.csv").string() + " -o " +
+                                    (dir.path() / "q.csv").string(),
+                                &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(none.find("expected at least 2 good samples, got 0"), std::string::npos) << none;
-  EXPECT_FALSE(fs::exists(dir.path / "q.csv"));
-  const auto missing = run_command(
-      armtrack_bin() + " orient " + (dir.path / "nope.csv").string() + " -o " + (dir.path / "q.csv").string(),
-      &rc);
+  EXPECT_FALSE(fs::exists(dir.path() / "q.csv"));
+  const auto missing = run_command(armtrack_bin() + " orient " + (dir.path() / "nope.csv").string() + " -o " +
+                                       (dir.path() / "q.csv").string(),
+                                   &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(missing.find("nope.csv"), std::string::npos) << missing;
-  const auto no_t = run_command(armtrack_bin() + " orient " + (dir.path / "none.csv").string(), &rc);
+  const auto no_t = run_command(armtrack_bin() + " orient " + (dir.path() / "none.csv").string(), &rc);
   EXPECT_EQ(rc, 2) << no_t;  // no -o: the usage
 }

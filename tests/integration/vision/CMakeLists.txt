@@ -9,4 +9,4 @@ add_test(NAME vision_node_v4l2_in_qemu
                  ${PROJECT_SOURCE_DIR}/config/cyclonedds-loopback.xml ${CMAKE_BINARY_DIR}/v4l2-vm)
 set_tests_properties(vision_node_v4l2_in_qemu PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
                      ENVIRONMENT "${ARMTRACK_TEST_ENV}")
-target_include_directories(vision_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(vision_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/tests/unit/io)

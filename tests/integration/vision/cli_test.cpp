@@ -19,6 +19,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include "common/process.hpp"
+#include "test_dir.hpp"
 
 using armtrack::testing::run_command;
 
@@ -31,15 +32,6 @@ std::string armtrack_cmd() {
   const char* bin = std::getenv("ARMTRACK_BIN_DIR");
   return bin ? std::string(bin) + "/armtrack" : std::string("armtrack");
 }
-
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("armtrack_vision_cli_" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
 
 // Rows of a CSV after its header, split at commas.
 std::vector<std::vector<std::string>> rows(const fs::path& file) {
@@ -70,8 +62,8 @@ TEST(VisionCli, calibrate_intrinsics_on_opencv_chessboards_writes_camera_yaml) {
     if (fs::exists(f)) images.append(" ").append(f.string());
   }
   if (images.empty()) GTEST_SKIP() << "opencv-doc's left*.jpg are not installed (tools/install-deps.sh)";
-  TempDir dir;
-  const auto out = dir.path / "camera.yaml";
+  armtrack::io::testing::TempDir dir;
+  const auto out = dir.path() / "camera.yaml";
   int rc = -1;
   const auto said = run_command(
       armtrack_cmd() + " calibrate intrinsics --board 9x6 --square 0.025" + images + " -o " + out.string(),
@@ -87,11 +79,11 @@ TEST(VisionCli, calibrate_intrinsics_on_opencv_chessboards_writes_camera_yaml) {
 }
 
 TEST(VisionCli, calibrate_extrinsics_on_a_rendered_patch_gives_its_pose) {
-  TempDir dir;
+  armtrack::io::testing::TempDir dir;
   est::CameraModel cam = vision::reference_webcam();
   cam.R_cw.setIdentity();
   cam.t_cw.setZero();
-  io::write_camera_yaml(dir.path / "intrinsics.yaml", cam);
+  io::write_camera_yaml(dir.path() / "intrinsics.yaml", cam);
   vision::PatchOptions patch;
   patch.side_m = 0.08;
   cv::Matx33d Rx, Ry;  // the pose of the PatchPose unit test, tilted 20 and -15 deg, facing the camera
@@ -99,12 +91,12 @@ TEST(VisionCli, calibrate_extrinsics_on_a_rendered_patch_gives_its_pose) {
   cv::Rodrigues(cv::Vec3d(0, -15 * CV_PI / 180, 0), Ry);
   const cv::Matx33d R_cp = Rx * Ry * cv::Matx33d(1, 0, 0, 0, -1, 0, 0, 0, -1);
   const cv::Vec3d t_cp(0.03, -0.02, 0.5);
-  cv::imwrite((dir.path / "patch.png").string(), vision::render_patch_view(cam, R_cp, t_cp, patch, 0));
+  cv::imwrite((dir.path() / "patch.png").string(), vision::render_patch_view(cam, R_cp, t_cp, patch, 0));
   int rc = -1;
-  const auto out = dir.path / "camera.yaml";
+  const auto out = dir.path() / "camera.yaml";
   const auto said = run_command(armtrack_cmd() + " calibrate extrinsics --camera " +
-                                    (dir.path / "intrinsics.yaml").string() + " --image " +
-                                    (dir.path / "patch.png").string() +
+                                    (dir.path() / "intrinsics.yaml").string() + " --image " +
+                                    (dir.path() / "patch.png").string() +
                                     " --patch-size 0.08 --imu-quat 1,0,0,0 -o " + out.string(),
                                 &rc);
   ASSERT_EQ(rc, 0) << said;
@@ -121,15 +113,15 @@ TEST(VisionCli, calibrate_extrinsics_on_a_rendered_patch_gives_its_pose) {
 }
 
 TEST(VisionCli, sim_video_then_track_writes_detections_near_the_wrist) {
-  TempDir dir;
-  const auto s = dir.path / "s";
+  armtrack::io::testing::TempDir dir;
+  const auto s = dir.path() / "s";
   int rc = -1;
   const auto sim =
       run_command(armtrack_cmd() + " sim --pattern reach --duration 3 --video -o " + s.string(), &rc);
   ASSERT_EQ(rc, 0) << sim;
   for (const char* f : {"video.avi", "frames.csv", "colour_samples.csv", "wrist_px.csv"})
     ASSERT_TRUE(fs::exists(s / f)) << f << "\n" << sim;
-  const auto det = dir.path / "detections.csv";
+  const auto det = dir.path() / "detections.csv";
   const auto said = run_command(armtrack_cmd() + " track " + (s / "video.avi").string() + " --frames " +
                                     (s / "frames.csv").string() + " --colour-samples " +
                                     (s / "colour_samples.csv").string() + " -o " + det.string(),
