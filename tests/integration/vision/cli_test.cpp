@@ -6,7 +6,6 @@
 #include <armtrack/vision/synthetic.hpp>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
