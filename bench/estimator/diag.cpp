@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
           "--no-bias\n"
           "  --no-mirror --mirror M --margin C --blend --csigma M --px P] [--smooth --rts --mapc M --mapc0 "
           "M\n"
-          "  --passes N --no-repair --repair M --init-truth] [--probe W] [--series --step S --from T --to "
+          "  --passes N --no-repair --repair M --init-truth] [orientation: --no-aid --etau S --stau S "
+          "--gbias R] [--probe W] [--series --step S --from T --to "
           "T]\n"
           "Prints the ekf-lm wrist error in the camera frame (x, y lateral, z depth) binned by\n"
           "|cos(ray, upper arm)|, its consistency, and per-frame root oracles.\n");
@@ -147,6 +148,14 @@ int main(int argc, char** argv) {
       init_truth = true;
     else if (a == "--ekf")
       options.method = est::Method::kEkf;
+    else if (a == "--no-aid")
+      options.orientation.enabled = false;
+    else if (a == "--etau")
+      options.orientation.residual_tau_s = next();
+    else if (a == "--stau")
+      options.orientation.smoothed_residual_tau_s = next();
+    else if (a == "--gbias")
+      options.orientation.gyro_bias_sigma_rad_s = next();
     else {
       std::fprintf(stderr, "unknown %s\n", a.c_str());
       return 2;

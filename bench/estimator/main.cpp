@@ -31,9 +31,11 @@ constexpr Paper kPaperInertial{"191.6", "60.6"}, kPaperEkf{"61.0", "11.6"}, kPap
 
 int g_missed = 0;
 
-bench::Accuracy run(const io::SimResult& sim, est::Method method, bool smooth, double* offset = nullptr) {
+bench::Accuracy run(const io::SimResult& sim, est::Method method, bool smooth, double* offset = nullptr,
+                    bool gyro_aided = true) {
   est::TrackerOptions options;
   options.method = method;
+  options.orientation.enabled = gyro_aided;
   const auto& s = sim.session;
   const auto result = est::fuse_session(s.imu, s.detections, s.camera, s.subject, options, smooth);
   if (offset) *offset = result.time_offset_s;
@@ -73,6 +75,9 @@ void pattern_block(io::SimPattern pattern, double duration) {
   row("ekf", run(sim, est::Method::kEkf, false), 0, 0, paper(kPaperEkf));
   row("inertial", run(sim, est::Method::kInertial, false), 0, 0, paper(kPaperInertial));
   row("ekf-lm --smooth", run(sim, est::Method::kEkfLm, true), 1.5, 0, "-");
+  // The gain of the gyro-aided orientation (orientation_filter.hpp): the same with the sensor's as is.
+  row("  orientation as measured", run(sim, est::Method::kEkfLm, false, nullptr, false), 0, 0, "-");
+  row("  --smooth, as measured", run(sim, est::Method::kEkfLm, true, nullptr, false), 0, 0, "-");
   o.occlusions = true;
   o.outlier_fraction = 0.01;
   row("ekf-lm, occlusions + 1% wild", run(io::simulate(o), est::Method::kEkfLm, false), 2.3, 0, "-");

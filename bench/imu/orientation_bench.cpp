@@ -1,5 +1,6 @@
 // The orientation filter on the BROAD trials beside plain Madgwick (best gain of a sweep, and with the
 // gyro bias averaged over the initial rest, which the VQF-like filter must not need).
+#include <armtrack/estimator/orientation_filter.hpp>
 #include <armtrack/imu/orientation.hpp>
 #include <armtrack/imu/orientation_eval.hpp>
 #include <armtrack/imu/raw_table.hpp>
@@ -79,14 +80,48 @@ Loaded load(const std::string& path) {
 
 // `from`: the first sample given to the filter (earlier ones get the initial estimate, unscored when
 // they are rest); started at the first moving sample, the filter never sees the initial rest.
-imu::OrientationErrors run_vqf(const Loaded& l, const imu::VqfParams& p, size_t from = 0) {
+std::vector<Eigen::Quaterniond> vqf_quaternions(const Loaded& l, const imu::VqfParams& p, size_t from = 0) {
   imu::VqfFilter f(l.ts, p);
   std::vector<Eigen::Quaterniond> q(l.imu.t.size());
   for (size_t k = from; k < q.size(); ++k) {
     f.update(l.imu.gyr[k], l.imu.acc[k]);
     q[k] = f.quat6d();
   }
-  return imu::orientation_errors(q, l.ref, l.use, true);
+  return q;
+}
+
+imu::OrientationErrors run_vqf(const Loaded& l, const imu::VqfParams& p, size_t from = 0) {
+  return imu::orientation_errors(vqf_quaternions(l, p, from), l.ref, l.use, true);
+}
+
+// B's orientation through the estimator's gyro-aided orientation (what `armtrack fuse` does to an
+// imu.csv's quaternions before fusing), causal and smoothed. Its defaults describe the simulator's
+// sensor (the issue's: drift 0.8 / 0.8 / 2.5 deg, 3 s, plus 0.3 deg white; rates at their stamps);
+// `for_b` describes this one: B's own error (about 0.1 deg tilt, 0.3 deg heading) and rates that are
+// the mean over the interval before their stamp (B's half-sample lead says so).
+std::pair<imu::OrientationErrors, imu::OrientationErrors> run_gyro_aided(const Loaded& l, bool for_b) {
+  const auto q = vqf_quaternions(l, default_params());
+  std::vector<est::ImuMeasurement> m(q.size());
+  for (size_t k = 0; k < q.size(); ++k) {
+    m[k].t = l.imu.t[k];
+    m[k].q_W_B = q[k];
+    m[k].omega_B = l.imu.gyr[k];
+  }
+  est::OrientationFilterOptions o;
+  if (for_b) {
+    o.sensor_sigma_horizontal_rad = 0.1 * M_PI / 180;
+    o.sensor_sigma_vertical_rad = 0.3 * M_PI / 180;
+    o.rate_is_interval_mean = true;
+  }
+  auto filtered = m, smoothed = m;
+  est::filter_orientations(filtered, o);
+  est::smooth_orientations(smoothed, o);
+  std::vector<Eigen::Quaterniond> qf(q.size()), qs(q.size());
+  for (size_t k = 0; k < q.size(); ++k) {
+    qf[k] = filtered[k].q_W_B;
+    qs[k] = smoothed[k].q_W_B;
+  }
+  return {imu::orientation_errors(qf, l.ref, l.use, true), imu::orientation_errors(qs, l.ref, l.use, true)};
 }
 
 imu::OrientationErrors run_madgwick(const Loaded& l, double beta, bool rest_bias) {
@@ -294,6 +329,19 @@ int run_orientation(const std::string& broad_dir, bool sweep) {
         a.total_deg, a.inclination_deg, b.total_deg, b.inclination_deg, c.total_deg, c.inclination_deg,
         target, ok_total && ok_incl ? "ok" : "MISSED", ms, l.imu.t.size());
     loaded.push_back(std::move(l));
+  }
+  std::printf(
+      "\nB through the estimator's gyro-aided orientation (total / inclination, deg); defaults: the\n"
+      "simulator's sensor model; set for B: B's error size, rates as interval means:\n");
+  for (size_t i = 0; i < loaded.size(); ++i) {
+    const auto b = run_vqf(loaded[i], default_params());
+    const auto [f, sm] = run_gyro_aided(loaded[i], false);
+    const auto [fb, smb] = run_gyro_aided(loaded[i], true);
+    std::printf(
+        "%-17s| B %5.2f %5.2f | defaults: filtered %5.2f %5.2f, smoothed %5.2f %5.2f | set for B: filtered "
+        "%5.2f %5.2f, smoothed %5.2f %5.2f\n",
+        kTrials[i].label, b.total_deg, b.inclination_deg, f.total_deg, f.inclination_deg, sm.total_deg,
+        sm.inclination_deg, fb.total_deg, fb.inclination_deg, smb.total_deg, smb.inclination_deg);
   }
   std::printf(
       "\nWhere the 6D error comes from (gyro bias in deg/s, sensor frame; 'fitted': a constant bias\n"

@@ -1,6 +1,7 @@
 // Offline fusion of a session (used by `armtrack fuse` and the benchmark).
 #include <armtrack/estimator/arm_model.hpp>
 #include <armtrack/estimator/batch.hpp>
+#include <armtrack/estimator/orientation_filter.hpp>
 #include <armtrack/estimator/smoother.hpp>
 
 #include <algorithm>
@@ -28,11 +29,21 @@ void apply_smoothed(std::vector<FilterNode>& nodes, const std::vector<ImuMeasure
 
 }  // namespace
 
-BatchResult fuse_session(const std::vector<ImuMeasurement>& imu,
+BatchResult fuse_session(const std::vector<ImuMeasurement>& imu_in,
                          const std::vector<PixelDetection>& detections, const CameraModel& camera,
                          const Subject& subject, TrackerOptions options, bool smooth,
                          const SmoothOptions& smooth_options) {
   smooth = smooth && options.method != Method::kDeterministic;
+  // Offline the orientation is smoothed over the whole session (both directions) before the
+  // wrist is; causally the tracker filters it sample by sample.
+  std::vector<ImuMeasurement> imu_smoothed;
+  if (smooth && options.orientation.enabled) {
+    imu_smoothed = imu_in;
+    smooth_orientations(imu_smoothed, options.orientation);
+    options.orientation.enabled = false;  // the tracker takes them as they are now
+    options.ekf.orient_tau_s = options.orientation.smoothed_residual_tau_s;
+  }
+  const std::vector<ImuMeasurement>& imu = imu_smoothed.empty() ? imu_in : imu_smoothed;
   const bool rts = smooth && !smooth_options.map;
   options.record_for_smoother = rts;
   if (rts) options.history_s = 0.0;

@@ -10,8 +10,9 @@
 namespace armtrack::est {
 
 Tracker::Tracker(const CameraModel& camera, const Subject& subject, TrackerOptions options)
-    : camera_(camera), subject_(subject), options_(options) {
+    : camera_(camera), subject_(subject), options_(options), orientation_filter_(options.orientation) {
   if (options_.record_for_smoother) options_.history_s = 0.0;  // snapshots would copy the record
+  if (options_.orientation.enabled) options_.ekf.orient_tau_s = options_.orientation.residual_tau_s;
   core_.deterministic = DeterministicSolver(options_.deterministic);
 }
 
@@ -109,9 +110,10 @@ std::optional<ArmEstimate> Tracker::deterministic_estimate(const Core& core,
   return e;
 }
 
-std::optional<ArmEstimate> Tracker::feed_imu(const ImuMeasurement& imu) {
-  if (core_.last_imu && imu.t <= core_.last_imu->t) return std::nullopt;
+std::optional<ArmEstimate> Tracker::feed_imu(const ImuMeasurement& raw) {
+  if (core_.last_imu && raw.t <= core_.last_imu->t) return std::nullopt;
   ++stats_.imu_samples;
+  const ImuMeasurement imu = orientation_filter_.correct(raw);
   auto estimate = process_imu(core_, imu);
   if (options_.history_s > 0.0) {
     snapshots_.push_back({imu.t, core_});

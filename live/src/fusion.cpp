@@ -38,6 +38,7 @@ void PatientFusion::make_tracker() {
                     : (subject.imu_segment == est::ImuSegment::kUpperArm ? est::Method::kDeterministic
                                                                          : est::Method::kEkfLm);
   t.history_s = options_.history_s;
+  t.orientation.enabled = options_.gyro_aided_orientation;
   tracker_ = std::make_unique<est::Tracker>(to_est(session_->camera), subject, t);
 }
 

@@ -1,4 +1,5 @@
-// armtrack fuse SESSION_DIR [--method deterministic|inertial|ekf|ekf-lm] [--smooth] [-o states.csv]
+// armtrack fuse SESSION_DIR [--method deterministic|inertial|ekf|ekf-lm] [--smooth]
+//               [--orientation gyro-aided|as-measured] [-o states.csv]
 // Fuses a session folder offline (paper section 6 and beyond) into states.csv.
 #include <armtrack/estimator/batch.hpp>
 #include <armtrack/io/session_folder.hpp>
@@ -16,16 +17,19 @@ namespace {
 using namespace armtrack;
 
 constexpr const char* kUsage =
-    "usage: armtrack fuse SESSION_DIR [--method deterministic|inertial|ekf|ekf-lm] [--smooth] [-o "
-    "states.csv]\n"
-    "  --method   fusion method; default ekf-lm for a forearm IMU, deterministic for an upper-arm IMU\n"
-    "  --smooth   offline fixed-interval (RTS) smoother over the whole session (not deterministic)\n"
-    "  -o FILE    output states.csv (default SESSION_DIR/states.csv)\n";
+    "usage: armtrack fuse SESSION_DIR [--method deterministic|inertial|ekf|ekf-lm] [--smooth]\n"
+    "                     [--orientation gyro-aided|as-measured] [-o states.csv]\n"
+    "  --method       fusion method; default ekf-lm for a forearm IMU, deterministic for an upper-arm IMU\n"
+    "  --smooth       offline smoother over the whole session (batch MAP; not deterministic)\n"
+    "  --orientation  gyro-aided (default): the sensor's orientation filtered with its gyro rates, both\n"
+    "                 directions with --smooth; as-measured: the orientation columns used as they are\n"
+    "  -o FILE        output states.csv (default SESSION_DIR/states.csv)\n";
 
 struct Args {
   std::filesystem::path session;
   std::optional<est::Method> method;
   bool smooth = false;
+  bool gyro_aided = true;
   std::optional<std::filesystem::path> output;
 };
 
@@ -72,6 +76,15 @@ std::optional<Args> parse_args(int argc, char** argv) {
       }
     } else if (a == "--smooth") {
       args.smooth = true;
+    } else if (a == "--orientation") {
+      const std::string_view v = has_value ? std::string_view(argv[i + 1]) : std::string_view();
+      if (v != "gyro-aided" && v != "as-measured") {
+        std::fprintf(stderr, "armtrack fuse: --orientation: expected gyro-aided or as-measured, got '%s'\n",
+                     has_value ? argv[i + 1] : "nothing");
+        return std::nullopt;
+      }
+      args.gyro_aided = v == "gyro-aided";
+      ++i;
     } else if (a == "-o" || a == "--output") {
       if (!has_value)
         return std::fprintf(stderr, "armtrack fuse: %s needs a file name\n", argv[i]), std::nullopt;
@@ -125,6 +138,7 @@ int main(int argc, char** argv) {
                    "armtrack fuse: note: --smooth has no effect on the deterministic method (per frame)\n");
     est::TrackerOptions options;
     options.method = method;
+    options.orientation.enabled = args->gyro_aided;
     const est::BatchResult result = est::fuse_session(session.imu, session.detections, session.camera,
                                                       session.subject, options, args->smooth);
     const auto output = args->output.value_or(args->session / "states.csv");

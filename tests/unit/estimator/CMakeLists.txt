@@ -1,3 +1,4 @@
 armtrack_add_gtest(NAME estimator_camera_test SOURCES camera_test.cpp LIBS armtrack_estimator opencv_core opencv_calib3d)
 armtrack_add_gtest(NAME estimator_model_test SOURCES model_test.cpp LIBS armtrack_estimator)
 armtrack_add_gtest(NAME estimator_tracker_test SOURCES tracker_test.cpp LIBS armtrack_estimator armtrack_io TIMEOUT 300)
+armtrack_add_gtest(NAME estimator_orientation_filter_test SOURCES orientation_filter_test.cpp LIBS armtrack_estimator armtrack_io)

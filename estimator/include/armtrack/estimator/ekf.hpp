@@ -10,6 +10,8 @@
 // grazes the upper-arm sphere. Estimating eps (observable through the constraint and the pixels'
 // agreement with the integrated acceleration) removes both. The bias state keeps what is left: the
 // sensor's own accelerometer bias (a few 0.01 m/s^2), in the world frame so the prediction stays linear.
+// The tracker first filters the orientation with the gyro (orientation_filter.hpp); eps is then the
+// error that filter leaves, the same model with a longer correlation time (its residual_tau_s).
 // Time offset td: a detection stamped t saw the wrist at t + td on the IMU clock, so the measurement
 // model is proj(p + v td) at the state time t (first order in td).
 #include <armtrack/estimator/camera.hpp>

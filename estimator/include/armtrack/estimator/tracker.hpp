@@ -10,6 +10,7 @@
 #include <armtrack/estimator/deterministic.hpp>
 #include <armtrack/estimator/ekf.hpp>
 #include <armtrack/estimator/lm_refiner.hpp>
+#include <armtrack/estimator/orientation_filter.hpp>
 #include <armtrack/estimator/types.hpp>
 
 #include <deque>
@@ -51,6 +52,8 @@ struct TrackerOptions {
   bool separate_time_offset = true;
   double time_offset_delay_s = 2.0;  ///< the companion holds td this long after the first fix, s
   bool record_for_smoother = false;  ///< keep every prediction/correction for the smoother (sets history_s 0)
+  /// Gyro-aided orientation (orientation_filter.hpp) applied to every IMU sample before the filter.
+  OrientationFilterOptions orientation;
 };
 
 /// One node of the filter's history for the fixed-interval smoother: the prediction to time t and
@@ -142,6 +145,7 @@ class Tracker {
   TrackerOptions options_;
   TrackerStats stats_;
   Core core_;
+  OrientationFilter orientation_filter_;  ///< not rewound: every IMU sample passes it once, in order
   struct Snapshot {
     double t;
     Core core;

@@ -27,7 +27,9 @@ namespace armtrack::live {
 struct FusionOptions {
   std::string method =
       "auto";  ///< auto (ekf-lm forearm / deterministic upper arm), ekf-lm, ekf, inertial, deterministic
-  double history_s = 2.0;         ///< how late a detection may arrive and still be fused, s
+  double history_s = 2.0;  ///< how late a detection may arrive and still be fused, s
+  bool gyro_aided_orientation =
+      true;                       ///< filter the sensor's orientation with its gyro (orientation_filter.hpp)
   GateOptions gate;               ///< input checks (age, future)
   double vision_timeout_s = 0.2;  ///< no detection for this long = vision missing (the detection deadline)
   double imu_timeout_s = 0.25;    ///< no IMU sample for this long = IMU missing (alarm)

@@ -1,0 +1,102 @@
+// armtrack fuse as a user runs it on a simulated session folder: states.csv where the issue says,
+// the smoother better than the causal track, the gyro-aided orientation better than the sensor's as
+// measured, and a wrong flag or a missing folder said plainly.
+#include <armtrack/io/session_folder.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "common/process.hpp"
+#include "test_dir.hpp"
+
+using armtrack::testing::run_command;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string armtrack_bin() { return armtrack::testing::bin_dir() + "/armtrack"; }
+
+// Wrist RMSE (cm) of a states.csv against the session's truth.csv, after the first second.
+double wrist_rmse_cm(const fs::path& states, const fs::path& truth_csv) {
+  const auto est = armtrack::io::read_states_csv(states);
+  const auto truth = armtrack::io::read_truth_csv(truth_csv);
+  double sum2 = 0.0;
+  long n = 0;
+  std::size_t j = 0;
+  for (const auto& s : est) {
+    while (j + 1 < truth.size() && truth[j + 1].t <= s.t + 1e-9) ++j;
+    if (s.t < 1.0 || std::abs(truth[j].t - s.t) > 1e-6) continue;
+    sum2 += (s.p_wrist_W - truth[j].p_wrist_W).squaredNorm();
+    ++n;
+  }
+  EXPECT_GT(n, 2000);
+  return n > 0 ? 100.0 * std::sqrt(sum2 / static_cast<double>(n)) : 1e9;
+}
+
+}  // namespace
+
+TEST(FuseCli, fuses_a_session_folder_the_smoother_and_the_gyro_aided_orientation_do_better) {
+  armtrack::io::testing::TempDir dir;
+  const fs::path s = dir.path() / "s";
+  int rc = -1;
+  const auto sim = run_command(armtrack_bin() + " sim --pattern circle --duration 30 -o " + s.string(), &rc);
+  ASSERT_EQ(rc, 0) << sim;
+
+  const auto causal = run_command(armtrack_bin() + " fuse " + s.string(), &rc);
+  ASSERT_EQ(rc, 0) << causal;
+  EXPECT_NE(causal.find("ekf-lm"), std::string::npos) << causal;  // the default for a forearm IMU
+  std::ifstream in(s / "states.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t,wx,wy,wz,ex,ey,ez,flexion_deg,elevation_deg,plane_deg,rotation_deg,mode", 0), 0u)
+      << header;
+
+  const auto smooth = run_command(
+      armtrack_bin() + " fuse " + s.string() + " --smooth -o " + (dir.path() / "smooth.csv").string(), &rc);
+  ASSERT_EQ(rc, 0) << smooth;
+  const auto raw =
+      run_command(armtrack_bin() + " fuse " + s.string() + " --smooth --orientation as-measured -o " +
+                      (dir.path() / "smooth_raw.csv").string(),
+                  &rc);
+  ASSERT_EQ(rc, 0) << raw;
+
+  const double e_causal = wrist_rmse_cm(s / "states.csv", s / "truth.csv");
+  const double e_smooth = wrist_rmse_cm(dir.path() / "smooth.csv", s / "truth.csv");
+  const double e_raw = wrist_rmse_cm(dir.path() / "smooth_raw.csv", s / "truth.csv");
+  std::printf(
+      "wrist RMSE: causal %.2f cm, smoothed %.2f cm, smoothed with the orientation as measured %.2f cm\n",
+      e_causal, e_smooth, e_raw);
+  EXPECT_LT(e_smooth, 1.5);  // the issue's --smooth target
+  EXPECT_LT(e_smooth, e_causal);
+  EXPECT_LT(e_smooth, e_raw);
+}
+
+TEST(FuseCli, a_wrong_flag_or_a_missing_folder_is_said_plainly) {
+  armtrack::io::testing::TempDir dir;
+  int rc = -1;
+  const auto sim = run_command(
+      armtrack_bin() + " sim --pattern reach --duration 3 -o " + (dir.path() / "s").string(), &rc);
+  ASSERT_EQ(rc, 0) << sim;
+  const auto bad =
+      run_command(armtrack_bin() + " fuse " + (dir.path() / "s").string() + " --orientation sideways", &rc);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(bad.find("--orientation: expected gyro-aided or as-measured, got 'sideways'"), std::string::npos)
+      << bad;
+  const auto none =
+      run_command(armtrack_bin() + " fuse " + (dir.path() / "s").string() + " --orientation", &rc);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(none.find("got 'nothing'"), std::string::npos) << none;
+  const auto method =
+      run_command(armtrack_bin() + " fuse " + (dir.path() / "s").string() + " --method kalman", &rc);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(method.find("expected deterministic, inertial, ekf or ekf-lm, got 'kalman'"), std::string::npos)
+      << method;
+  const auto missing = run_command(armtrack_bin() + " fuse " + (dir.path() / "nope").string(), &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(missing.find("expected a session folder, no such directory"), std::string::npos) << missing;
+  EXPECT_FALSE(fs::exists(dir.path() / "s/states.csv"));
+}
