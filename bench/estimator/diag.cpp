@@ -6,6 +6,7 @@
 #include <armtrack/estimator/batch.hpp>
 #include <armtrack/estimator/camera.hpp>
 #include <armtrack/estimator/deterministic.hpp>
+#include <armtrack/estimator/orientation_filter.hpp>
 #include <armtrack/io/simulator.hpp>
 
 #include <cmath>
@@ -63,7 +64,10 @@ int main(int argc, char** argv) {
           "--gbias R] [--probe W] [--series --step S --from T --to "
           "T]\n"
           "Prints the ekf-lm wrist error in the camera frame (x, y lateral, z depth) binned by\n"
-          "|cos(ray, upper arm)|, its consistency, and per-frame root oracles.\n");
+          "|cos(ray, upper arm)|, its consistency, and per-frame root oracles.\n"
+          "--probe W: the batch MAP over the last W s of data only, every 0.37 s, its error at the newest\n"
+          "sample (a causal estimate that re-linearises everything); with --init-truth started at the\n"
+          "truth (no root to find): what the data up to t can give, a bound for any causal filter.\n");
       return 0;
     }
     if (a == "--pattern")
@@ -184,6 +188,13 @@ int main(int argc, char** argv) {
   if (probe_window > 0) {
     // Fixed-lag oracle: the MAP over [t - W, t] only (data up to t), error of its last node.
     const std::size_t first = s.imu.size() - result.estimates.size();
+    // The causal filter's orientation (what the tracker used), and its error model.
+    std::vector<est::ImuMeasurement> imu_c = s.imu;
+    est::EkfOptions ekf_c = options.ekf;
+    if (options.orientation.enabled) {
+      est::filter_orientations(imu_c, options.orientation);
+      ekf_c.orient_tau_s = options.orientation.residual_tau_s;
+    }
     double sum_map = 0, sum_filter = 0;
     int n = 0;
     for (double t = 1.0 + probe_window; t < o.duration_s; t += 0.37) {
@@ -202,7 +213,7 @@ int main(int argc, char** argv) {
       std::vector<est::PixelDetection> dets;
       for (const auto& d : s.detections)
         if (d.t <= s.imu[i1].t) dets.push_back(d);
-      est::map_smooth(s.imu, i0, dets, s.camera, s.subject, options.ekf, so.map_options, 0.0, w);
+      est::map_smooth(imu_c, i0, dets, s.camera, s.subject, ekf_c, so.map_options, 0.0, w);
       const double em = (w.back().p_wrist_W - s.truth[i1].p_wrist_W).norm();
       const double ef = (result.estimates[i1 - first].p_wrist_W - s.truth[i1].p_wrist_W).norm();
       sum_map += em * em;
