@@ -79,7 +79,7 @@ class OrientationFilter {
   };
   const Step& last_step() const { return last_; }
 
-  /// The prediction's F and Q into a step of length dt from a nominal orientation q.
+  /// The prediction's F (F_gb = -R_nominal dt) and Q (rate: the step's |angular rate|, rad/s) over dt.
   OrientationMatrix transition(double dt, const Eigen::Matrix3d& F_gb) const;
   OrientationMatrix process_noise(double dt, double rate_rad_s = 0.0) const;
 
