@@ -99,8 +99,8 @@ imu::OrientationErrors run_vqf(const Loaded& l, const imu::VqfParams& p, size_t 
 // sensor (the issue's: drift 0.8 / 0.8 / 2.5 deg, 3 s, plus 0.3 deg white; rates at their stamps);
 // `for_b` describes this one: B's own error (about 0.1 deg tilt, 0.3 deg heading) and rates that are
 // the mean over the interval before their stamp (B's half-sample lead says so).
-std::pair<imu::OrientationErrors, imu::OrientationErrors> run_gyro_aided(const Loaded& l, bool for_b) {
-  const auto q = vqf_quaternions(l, default_params());
+std::pair<imu::OrientationErrors, imu::OrientationErrors> run_gyro_aided(
+    const Loaded& l, const std::vector<Eigen::Quaterniond>& q, bool for_b) {
   std::vector<est::ImuMeasurement> m(q.size());
   for (size_t k = 0; k < q.size(); ++k) {
     m[k].t = l.imu.t[k];
@@ -334,9 +334,10 @@ int run_orientation(const std::string& broad_dir, bool sweep) {
       "\nB through the estimator's gyro-aided orientation (total / inclination, deg); defaults: the\n"
       "simulator's sensor model; set for B: B's error size, rates as interval means:\n");
   for (size_t i = 0; i < loaded.size(); ++i) {
-    const auto b = run_vqf(loaded[i], default_params());
-    const auto [f, sm] = run_gyro_aided(loaded[i], false);
-    const auto [fb, smb] = run_gyro_aided(loaded[i], true);
+    const auto q_b = vqf_quaternions(loaded[i], default_params());
+    const auto b = imu::orientation_errors(q_b, loaded[i].ref, loaded[i].use, true);
+    const auto [f, sm] = run_gyro_aided(loaded[i], q_b, false);
+    const auto [fb, smb] = run_gyro_aided(loaded[i], q_b, true);
     std::printf(
         "%-17s| B %5.2f %5.2f | defaults: filtered %5.2f %5.2f, smoothed %5.2f %5.2f | set for B: filtered "
         "%5.2f %5.2f, smoothed %5.2f %5.2f\n",

@@ -1,11 +1,11 @@
 // armtrack fuse as a user runs it on a simulated session folder: states.csv where the issue says,
 // the smoother better than the causal track, the gyro-aided orientation better than the sensor's as
 // measured, and a wrong flag or a missing folder said plainly.
+#include <armtrack/io/evaluation.hpp>
 #include <armtrack/io/session_folder.hpp>
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -20,21 +20,13 @@ namespace {
 
 std::string armtrack_bin() { return armtrack::testing::bin_dir() + "/armtrack"; }
 
-// Wrist RMSE (cm) of a states.csv against the session's truth.csv, after the first second.
+// Wrist RMSE (cm) of a states.csv against the session's truth.csv, after the first second
+// (what `armtrack eval` prints).
 double wrist_rmse_cm(const fs::path& states, const fs::path& truth_csv) {
-  const auto est = armtrack::io::read_states_csv(states);
-  const auto truth = armtrack::io::read_truth_csv(truth_csv);
-  double sum2 = 0.0;
-  long n = 0;
-  std::size_t j = 0;
-  for (const auto& s : est) {
-    while (j + 1 < truth.size() && truth[j + 1].t <= s.t + 1e-9) ++j;
-    if (s.t < 1.0 || std::abs(truth[j].t - s.t) > 1e-6) continue;
-    sum2 += (s.p_wrist_W - truth[j].p_wrist_W).squaredNorm();
-    ++n;
-  }
-  EXPECT_GT(n, 2000);
-  return n > 0 ? 100.0 * std::sqrt(sum2 / static_cast<double>(n)) : 1e9;
+  const auto e = armtrack::io::evaluate(armtrack::io::read_states_csv(states),
+                                        armtrack::io::read_truth_csv(truth_csv), {.skip_first_s = 1.0});
+  EXPECT_GT(e.evaluated, 2000u);
+  return e.wrist.rmse_cm;
 }
 
 }  // namespace
