@@ -44,7 +44,7 @@ add_subdirectory(estimator)  # armtrack_estimator: the fusion math (Eigen + Cere
 
 # Folders added by the areas that grow on the foundation (vision, imu, store, ...): each one with a
 # CMakeLists.txt is built, in a fixed order so that libraries come before their users.
-foreach(dir io vision imu store live)
+foreach(dir io vision imu store live net link portal)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

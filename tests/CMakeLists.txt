@@ -1,7 +1,11 @@
 # Tests: GoogleTest through CTest, each with a timeout. Every test process runs with the loopback-only
 # Cyclone config (config/cyclonedds-loopback.xml), never the machine's default interface.
 include(GoogleTest)
-set(ARMTRACK_LOOPBACK_URI "file://${PROJECT_SOURCE_DIR}/config/cyclonedds-loopback.xml")
+# Another loopback-only file with another <Domain Id> lets two checkouts run their DDS tests side by
+# side on one machine without seeing each other's participants.
+set(ARMTRACK_TEST_DDS_CONFIG "${PROJECT_SOURCE_DIR}/config/cyclonedds-loopback.xml" CACHE FILEPATH
+    "Cyclone DDS configuration every test runs with (loopback only)")
+set(ARMTRACK_LOOPBACK_URI "file://${ARMTRACK_TEST_DDS_CONFIG}")
 # For tests added with add_test() (set_tests_properties takes this list as it is).
 set(ARMTRACK_TEST_ENV "CYCLONEDDS_URI=${ARMTRACK_LOOPBACK_URI};ARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};ARMTRACK_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};ARMTRACK_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
 

@@ -30,6 +30,24 @@ PACKAGES=(
   zstd                   # unpacks kernel modules
   iproute2               # network namespaces in tests
   procps                 # pgrep/kill in tests
+  libboost1.81-dev       # Boost.Beast + Asio (HTTP/WebSocket: the portal, the Foxglove bridge)
+  libssl-dev             # TLS for the portal (OpenSSL 3); certificates for DDS Security
+  openssl                # the PKI commands sign DDS Security documents (S/MIME)
+  libargon2-dev          # password hashing (Argon2id) in the portal
+  nlohmann-json3-dev     # JSON (reports, monitor --json, summaries, the bridge)
+  libcli11-dev           # command-line parsing
+  libpq-dev              # PostgreSQL client (the portal's index on a database server)
+  libpqxx-dev            # C++ API over libpq
+  postgresql             # a real server for the portal's PostgreSQL tests (started by the tests)
+  libzstd-dev            # MCAP chunk compression
+  liblz4-dev             # MCAP chunk compression (the other codec viewers read)
+  clang-14               # libFuzzer targets (-fsanitize=fuzzer)
+  libclang-rt-14-dev     # clang's sanitizer and fuzzer runtimes
+  libfuzzer-14-dev       # libFuzzer
+  chromium               # the portal's browser tests (driven by playwright-core from npm)
+  nftables               # NAT router namespaces in the home-to-hospital test
+  tcpdump                # checks that nothing crosses the emulated WAN in clear
+  ccache                 # optional compiler cache (used by tools/build.sh when present)
 )
 
 missing=()
