@@ -1,0 +1,5 @@
+find_package(CLI11 REQUIRED)
+add_executable(armtrack-portal main.cpp serve.cpp accounts.cpp)
+target_link_libraries(armtrack-portal PRIVATE armtrack_portal armtrack_live CLI11::CLI11)
+armtrack_warnings(armtrack-portal)
+add_dependencies(armtrack-portal armtrack_portal_assets)
