@@ -55,7 +55,9 @@ void security_headers(Response& r) {
           "connect-src 'self'; font-src 'self'; form-action 'self'; frame-ancestors 'none'; base-uri 'none'");
   r.set("X-Content-Type-Options", "nosniff");
   r.set("X-Frame-Options", "DENY");
-  r.set("Referrer-Policy", "no-referrer");
+  // same-origin, not no-referrer: with no-referrer browsers send "Origin: null" on form posts, and
+  // the Origin check needs the real one. Other sites still get no Referer.
+  r.set("Referrer-Policy", "same-origin");
   r.set("Cross-Origin-Opener-Policy", "same-origin");
   r.set("Cross-Origin-Resource-Policy", "same-origin");
   r.set("Permissions-Policy", "camera=(), microphone=(), geolocation=(), payment=()");

@@ -53,7 +53,7 @@ std::optional<Principal> App::resolve(const Request& req) {
   const auto absolute =
       std::chrono::duration_cast<std::chrono::nanoseconds>(options_.absolute_timeout).count();
   auto account = index_.account_by_id(ws->account_id);
-  if (!account || account->disabled || now - ws->last_seen_ns > idle || now - ws->created_ns > absolute) {
+  if (!account || account->disabled || now - ws->last_seen_ns >= idle || now - ws->created_ns >= absolute) {
     index_.delete_web_session(hash);
     return std::nullopt;
   }
@@ -72,7 +72,7 @@ bool App::still_valid(const std::string& token_hash) {
   const auto absolute =
       std::chrono::duration_cast<std::chrono::nanoseconds>(options_.absolute_timeout).count();
   const auto account = index_.account_by_id(ws->account_id);
-  return account && !account->disabled && now - ws->last_seen_ns <= idle && now - ws->created_ns <= absolute;
+  return account && !account->disabled && now - ws->last_seen_ns < idle && now - ws->created_ns < absolute;
 }
 
 ThrottleState App::throttle_of(const std::optional<Account>& account, const std::string& name) {
