@@ -76,7 +76,10 @@ Database::Database(const fs::path& file, const OpenOptions& options) : path_(fil
   }
   int flags = options.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   if (!exists) flags |= SQLITE_OPEN_CREATE;
-  flags |= SQLITE_OPEN_NOMUTEX;
+  // Serialized mode: SessionWriter::open_session reads on the writer's connection from the caller's
+  // thread while the writer thread may be inside a batch; with NOMUTEX that interleaving corrupted
+  // the file (a writer opening 18 sessions while writing left btree pages malformed).
+  flags |= SQLITE_OPEN_FULLMUTEX;
   const int rc = sqlite3_open_v2(file.c_str(), &db_, flags, nullptr);
   try {
     if (rc != SQLITE_OK)

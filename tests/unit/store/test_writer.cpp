@@ -125,5 +125,30 @@ TEST(StoreWriter, many_sessions_interleaved_stay_apart) {
   for (std::size_t p = 0; p < 5; ++p) EXPECT_EQ(db.imu(s[p].key).size(), 20 * (p + 1));
 }
 
+TEST(StoreWriter, sessions_opened_while_the_writer_commits_keep_the_file_intact) {
+  TempDir dir;
+  const auto file = dir.path / "s.db";
+  {
+    WriterOptions wo;
+    wo.overflow = OverflowPolicy::kBlock;
+    SessionWriter w(file, wo);
+    for (int k = 0; k < 24; ++k) {
+      const std::int64_t t0 = kT0 + k * 100'000'000'000LL;
+      std::string id = "S";
+      id += std::to_string(k);
+      const auto key = w.open_session(meta("P1", id, t0));
+      for (std::uint64_t i = 0; i < 2000; ++i) {
+        w.append(key, imu(i, t0));
+        w.append(key, arm_state(i, t0));
+      }
+      w.close_session(key, t0 + 2000 * kImuPeriod);
+    }
+  }
+  OpenOptions o;
+  o.check = IntegrityCheck::kFull;
+  Database db(file, o);  // throws StoreError naming the damage if the file is corrupt
+  EXPECT_EQ(db.list_sessions().size(), 24u);
+}
+
 }  // namespace
 }  // namespace armtrack::store
