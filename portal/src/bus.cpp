@@ -82,7 +82,10 @@ struct ArmChannel {
       std::lock_guard lock(m);
       const auto it = writer_patient.find(s.last_publication_handle);
       if (it == writer_patient.end()) return;
-      if (s.not_alive_count_change > 0) hub.on_liveliness(it->second, track, false);
+      // A writer that stops asserting its liveliness counts as not alive; one that is deleted (its
+      // process ended) leaves the alive count without joining the not-alive one.
+      if (s.not_alive_count_change > 0 || s.alive_count_change < 0)
+        hub.on_liveliness(it->second, track, false);
       if (s.alive_count_change > 0) hub.on_liveliness(it->second, track, true);
     };
     return listener.get();

@@ -100,6 +100,7 @@ std::string layout(const Ctx& c, const Page& p) {
       "<title>" +
       esc(p.title) +
       " \xE2\x80\x93 armtrack portal</title>"
+      "<link rel=\"icon\" href=\"/assets/favicon.svg\" type=\"image/svg+xml\">"
       "<link rel=\"stylesheet\" href=\"/assets/css/portal.css\">"
       "<link rel=\"stylesheet\" href=\"/assets/vendor/uPlot.min.css\">"
       "</head><body>\n<a class=\"skip\" href=\"#main\">Skip to the content</a>\n"

@@ -29,6 +29,7 @@ struct ServeArgs {
   bool smooth = true;  ///< smoothed re-fusion of finished sessions for the figures
   int workers = 4;
   double sync_interval = 5.0;
+  double live_stream_max = 3600;  ///< s an event stream lasts before the browser reconnects (re-authorized)
   std::string port_file;  ///< write the bound port here (tests use --port 0)
 };
 

@@ -144,6 +144,7 @@ int serve(const ServeArgs& a) {
     AppOptions ao;
     ao.assets = fs::canonical(assets);
     ao.public_origin = a.public_origin;
+    ao.live_max_duration = std::chrono::seconds(static_cast<int>(a.live_stream_max));
     App app(*index, store, bus ? &hub : nullptr, ao);
     ServerOptions opts;
     opts.address = a.address;

@@ -26,7 +26,7 @@ export class ArmView {
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.05, 20);
     this.forward = new THREE.Vector3(forward[0], forward[2], -forward[1]).normalize();
     this.center = toThree(shoulder).add(new THREE.Vector3(0, -0.25, 0));
-    this.yaw = 0;
+    this.yaw = 0.6;  // a three-quarter view: forward movements are not seen end-on
     this.#buildBody(shoulder);
     this.#bindDrag();
     this.#placeCamera();
@@ -73,7 +73,7 @@ export class ArmView {
 
   #placeCamera() {
     const dir = this.forward.clone().applyAxisAngle(new THREE.Vector3(0, 1, 0), this.yaw);
-    this.camera.position.copy(this.center).addScaledVector(dir, 2.3).add(new THREE.Vector3(0, 0.35, 0));
+    this.camera.position.copy(this.center).addScaledVector(dir, 1.7).add(new THREE.Vector3(0, 0.3, 0));
     this.camera.lookAt(this.center);
   }
 

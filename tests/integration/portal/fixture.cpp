@@ -74,6 +74,9 @@ void write_session(store::SessionWriter& w, const std::string& patient, int n, s
   auto m = store::testing::meta(patient, "S" + std::to_string(start / 1'000'000'000), start);
   m.pattern = "reach";
   m.subject.forward_W = Eigen::Vector3d::UnitY();
+  // Upper-arm sessions are not re-fused for the figures (as `sessions report`): the synthetic IMU
+  // samples are not a real recording, the arm states are the data.
+  m.subject.imu_segment = est::ImuSegment::kUpperArm;
   const auto key = w.open_session(m);
   const auto count = static_cast<std::uint64_t>(duration * 100);
   const double peak = 80 + 40 * progress, lift = 30 + 30 * progress;

@@ -1,0 +1,111 @@
+// The live page in a real browser: arm states published on DDS (the fixture publisher, as the
+// fusion node or the hospital's link process would), drawn in the page over Server-Sent Events.
+// The angle shown equals the published one to 0.1 degree; after the stream drops the page resumes
+// with no missing sequence number; "uncertain" for ambiguous states; "patient offline" when the
+// states stop; the lagged track shown when it is published; the home link's state.
+import { after, before, describe, it } from 'node:test';
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { addUser, browser, run, screenshot, seriousViolations, signIn, sleep, startFixture, startPortal, tempDir } from './portal-lib.mjs';
+
+const PASSWORD = 'violet tram ladder';
+const expected = (seq) => 30 + 0.1 * (seq % 900) + 0.04;  // the fixture publisher's flexion
+let portal, b, page, causal, lagged;
+
+const percentile = (v, p) => { const s = [...v].sort((a, c) => a - c); return s[Math.min(s.length - 1, Math.floor(p * s.length))]; };
+
+before(async () => {
+  const dir = tempDir('portal-live');
+  const state = path.join(dir, 'state');
+  const db = path.join(dir, 'sessions.db');
+  run('armtrack-portal-fixture', ['store', '--db', db, '--patients', 'LIVE1', '--sessions', '1', '--duration', '5']);
+  addUser(state, 'nurse', PASSWORD, ['LIVE1', 'LIVE2']);
+  // Event streams last 4 s here, so that the browser's reconnection and resumption are exercised.
+  portal = await startPortal({ db, state, args: ['--no-smooth', '--live-stream-max', '4'] });
+  causal = startFixture(['publish', '--patient', 'LIVE1', '--rate', '100', '--duration', '36', '--ambiguous-after', '24',
+    '--link-status', 'connected']);
+  lagged = startFixture(['publish', '--patient', 'LIVE2', '--rate', '100', '--duration', '60', '--lagged',
+    '--link-status', 'catching up: 1200 samples outstanding']);
+  b = await browser();
+  page = await b.context.newPage();
+  await signIn(page, portal.url, 'nurse', PASSWORD);
+});
+
+after(async () => {
+  causal?.stop();
+  lagged?.stop();
+  if (b) await b.close();
+  if (portal) await portal.stop();
+});
+
+describe('the live page in a browser', () => {
+  it('draws the published angle to 0.1 degree, quickly', async () => {
+    await page.goto(`${portal.url}/patients/LIVE1/live`);
+    await page.waitForFunction(() => window.armtrackLive && window.armtrackLive.drawn > 50, null, { timeout: 20000 });
+    for (let i = 0; i < 20; i++) {
+      const { seq, text } = await page.evaluate(() => ({ seq: window.armtrackLive.lastDrawn.seq, text: document.getElementById('r-flexion').textContent }));
+      const shown = parseFloat(text);
+      assert.ok(Math.abs(shown - expected(seq)) <= 0.05 + 1e-9, `seq ${seq}: shown ${text}, published ${expected(seq)}`);
+      assert.equal(text, `${expected(seq).toFixed(1)}\u00b0`);
+      await sleep(50);
+    }
+    const lat = await page.evaluate(() => window.armtrackLive.latencies);
+    const p50 = percentile(lat, 0.5), p99 = percentile(lat, 0.99);
+    console.log(`# live: publication -> drawn, ${lat.length} frames: p50 ${p50.toFixed(1)} ms, p99 ${p99.toFixed(1)} ms (loaded machine)`);
+    assert.ok(p50 < 250, `p50 ${p50} ms`);
+    assert.match(await page.textContent('#link-state'), /connected/);
+    assert.match(await page.textContent('#qos-rows'), /arm state \(causal, shown\)/);
+    assert.deepEqual(await seriousViolations(page), []);
+    await screenshot(page, 'live');
+  });
+
+  it('resumes after a dropped stream within 2 s with no missing sequence number', async () => {
+    const before = await page.evaluate(() => ({ opens: window.armtrackLive.opens, gaps: window.armtrackLive.gaps }));
+    await page.waitForFunction((n) => window.armtrackLive.opens >= n + 2, before.opens, { timeout: 15000 });  // two drops by the server
+    // And one by the network: the browser goes offline for a second.
+    await b.context.setOffline(true);
+    await sleep(1000);
+    await b.context.setOffline(false);
+    await sleep(2500);
+    const s = await page.evaluate(() => ({ gaps: window.armtrackLive.gaps, missed: window.armtrackLive.missedByServer,
+      resume: window.armtrackLive.resumeMs, reconnects: window.armtrackLive.reconnects }));
+    console.log(`# live: ${s.reconnects} reconnections, resumed after ${s.resume.map((m) => m.toFixed(0)).join(', ')} ms, ${s.gaps} sequence numbers missing`);
+    assert.ok(s.reconnects >= 3, `reconnections: ${s.reconnects}`);
+    assert.equal(s.gaps, before.gaps);
+    assert.equal(s.missed, 0);
+    assert.ok(s.resume.length >= 3 && s.resume.every((m) => m <= 2000), `resumed after ${s.resume.join(', ')} ms`);
+  });
+
+  it('says "uncertain" when two arm poses fit', async () => {
+    await page.waitForFunction(() => document.getElementById('r-flexion').textContent === 'uncertain', null, { timeout: 15000 });
+    assert.match(await page.textContent('#live-state'), /uncertain/);
+    assert.match(await page.textContent('#r-mode'), /uncertain/);
+    await screenshot(page, 'live-uncertain');
+  });
+
+  it('says "patient offline" when the states stop', async () => {
+    await causal.done;
+    await page.waitForFunction(() => /Patient offline/.test(document.getElementById('live-state').textContent), null, { timeout: 10000 });
+    await page.waitForFunction(() => /lost/.test(document.getElementById('qos-rows').textContent), null, { timeout: 5000 });
+    await screenshot(page, 'live-offline');
+  });
+
+  it('shows the lagged track when it is published, and the link catching up', async () => {
+    await page.goto(`${portal.url}/patients/LIVE2/live`);
+    await page.waitForFunction(() => window.armtrackLive && window.armtrackLive.drawn > 20, null, { timeout: 20000 });
+    assert.match(await page.textContent('#r-track'), /lagged/);
+    await page.waitForFunction(() => /catching up/.test(document.getElementById('link-state').textContent), null, { timeout: 5000 });
+    assert.match(await page.textContent('#qos-rows'), /arm state \(lagged, shown\)/);
+    await screenshot(page, 'live-lagged');
+  });
+
+  it('lists the sessions running now with their QoS state', async () => {
+    await page.goto(`${portal.url}/live`);
+    const rows = await page.$$eval('#live tbody tr', (trs) => trs.map((tr) => tr.textContent));
+    assert.ok(rows.some((r) => r.includes('LIVE2') && r.includes('online') && r.includes('lagged')), rows.join('\n'));
+    assert.ok(rows.some((r) => r.includes('LIVE1') && r.includes('patient offline')), rows.join('\n'));
+    assert.deepEqual(await seriousViolations(page), []);
+    await screenshot(page, 'live-list');
+    assert.deepEqual(b.errors, []);
+  });
+});
