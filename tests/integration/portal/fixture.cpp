@@ -140,7 +140,8 @@ int make_index(std::map<std::string, std::string>& f) {
       s.patient = code;
       s.session_id = "S" + std::to_string(p) + "-" + std::to_string(k);
       s.store_key = 1 + p * per + k;
-      s.t_start_ns = now - static_cast<std::int64_t>(per - k) * kDayNs / 2;
+      // Every fifth patient has stopped 4 days ago; others have a last session with an alert.
+      s.t_start_ns = now - static_cast<std::int64_t>(per - k) * kDayNs / 2 - (p % 5 == 1 ? 4 * kDayNs : 0);
       s.t_end_ns = s.t_last_sample_ns = s.t_start_ns + 900LL * 1'000'000'000;
       s.status = "complete";
       s.pattern = "reach";
@@ -157,6 +158,8 @@ int make_index(std::map<std::string, std::string>& f) {
       s.fraction_occluded = 0.05 + 0.02 * (k % 4);
       s.fraction_inertial = 0.03;
       s.repetitions = 10 + k % 5;
+      if (k == per - 1 && p % 5 == 2) s.elbow_max_deg -= 25;      // peak flexion dropped
+      if (k == per - 1 && p % 5 == 3) s.fraction_inertial = 0.3;  // poor tracking
       index->upsert_session(s);
     }
   }
