@@ -1,9 +1,10 @@
 # armtrack_io: the offline session folder (CSV + OpenCV FileStorage YAML), the session simulator and
-# the evaluation metrics. Links the estimator (types, camera model) and OpenCV core (cv::FileStorage)
-# only: this link list is the rule.
+# the evaluation metrics. Links the estimator (types, camera model), OpenCV core (cv::FileStorage) and
+# nlohmann-json (eval --json) only: this link list is the rule.
 file(GLOB IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(armtrack_io STATIC ${IO_SOURCES})
 target_include_directories(armtrack_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(armtrack_io PUBLIC armtrack_estimator PRIVATE opencv_core)
+find_package(nlohmann_json 3.11 REQUIRED)
+target_link_libraries(armtrack_io PUBLIC armtrack_estimator PRIVATE opencv_core nlohmann_json::nlohmann_json)
 armtrack_warnings(armtrack_io)

@@ -2,6 +2,8 @@
 #include <armtrack/io/evaluation.hpp>
 #include <armtrack/io/session_folder.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -123,25 +125,30 @@ std::string format_eval_table(const Evaluation& e, std::string_view title) {
 }
 
 std::string format_eval_json(const Evaluation& e) {
+  using Json = nlohmann::ordered_json;
   const auto joint = [](const JointError& j) {
-    std::string s = "{";
+    Json o = Json::object();
     const char* axes[3] = {"x", "y", "z"};
-    for (int i = 0; i < 3; ++i)
-      s += std::string("\"mean_") + axes[i] + "_cm\": " + fmt("%.6g", j.mean_cm[i]) + ", \"std_" + axes[i] +
-           "_cm\": " + fmt("%.6g", j.std_cm[i]) + ", ";
-    s += "\"rmse_cm\": " + fmt("%.6g", j.rmse_cm) + ", \"p99_cm\": " + fmt("%.6g", j.p99_cm) +
-         ", \"max_cm\": " + fmt("%.6g", j.max_cm) + "}";
-    return s;
+    for (std::size_t i = 0; i < 3; ++i) {
+      o[std::string("mean_") + axes[i] + "_cm"] = j.mean_cm[i];
+      o[std::string("std_") + axes[i] + "_cm"] = j.std_cm[i];
+    }
+    o["rmse_cm"] = j.rmse_cm;
+    o["p99_cm"] = j.p99_cm;
+    o["max_cm"] = j.max_cm;
+    return o;
   };
-  std::string s = "{\"wrist\": " + joint(e.wrist) + ", \"elbow\": " + joint(e.elbow);
-  s += ", \"states\": " + std::to_string(e.states) + ", \"evaluated\": " + std::to_string(e.evaluated);
-  s += ", \"t_first\": " + fmt("%.6g", e.t_first) + ", \"t_last\": " + fmt("%.6g", e.t_last);
-  s += ", \"max_state_gap_s\": " + fmt("%.6g", e.max_state_gap_s) + ", \"modes\": {";
-  for (std::size_t m = 0; m < e.modes.size(); ++m)
-    s += std::string(m ? ", " : "") + "\"" + std::string(mode_name(static_cast<est::Mode>(m))) +
-         "\": " + std::to_string(e.modes[m]);
-  s += "}}";
-  return s;
+  Json modes = Json::object();
+  for (std::size_t m = 0; m < e.modes.size(); ++m) modes[mode_name(static_cast<est::Mode>(m))] = e.modes[m];
+  const Json o = {{"wrist", joint(e.wrist)},
+                  {"elbow", joint(e.elbow)},
+                  {"states", e.states},
+                  {"evaluated", e.evaluated},
+                  {"t_first", e.t_first},
+                  {"t_last", e.t_last},
+                  {"max_state_gap_s", e.max_state_gap_s},
+                  {"modes", modes}};
+  return o.dump();
 }
 
 }  // namespace armtrack::io

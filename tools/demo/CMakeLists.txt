@@ -6,7 +6,9 @@ target_link_libraries(armtrack-live-feed PRIVATE armtrack_live armtrack_io armtr
 armtrack_warnings(armtrack-live-feed)
 
 add_executable(armtrack-demo main.cpp nodes.cpp watch.cpp report.cpp clock.cpp)
-target_link_libraries(armtrack-demo PRIVATE armtrack_live armtrack_io armtrack_store armtrack_vision)
+find_package(nlohmann_json 3.11 REQUIRED)
+target_link_libraries(armtrack-demo PRIVATE armtrack_live armtrack_io armtrack_store armtrack_vision
+                                            nlohmann_json::nlohmann_json)
 target_compile_definitions(armtrack-demo PRIVATE ARMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The nodes and tools it starts (all must be built for the full demo; it says what it falls back to).
 add_dependencies(armtrack-demo armtrack-live-feed armtrack-fusion-node armtrack-sim armtrack-render

@@ -3,6 +3,8 @@
 #include <armtrack/estimator/batch.hpp>
 #include <armtrack/io/evaluation.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,18 +14,6 @@
 namespace armtrack::demo {
 
 namespace {
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4f", v);
-  return b;
-}
-std::string str(const std::string& v) {
-  std::string out = "\"";
-  for (char c : v) out += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  return out + "\"";
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
@@ -86,25 +76,43 @@ void print_where(const Summary& s) {
     std::printf("NOT found in %s: %s\n", s.db.c_str(), s.db_status.c_str());
 }
 
+// The summary for scripts (nlohmann-json, keys in this order). A figure that does not exist (no
+// truth: the accuracy keys; no clock measurement) is null.
 void write_json(const std::string& path, const Summary& s, const io::Evaluation* live_eval,
                 const io::Evaluation* offline_eval, size_t arm_states, const Watch& w, double px_error) {
+  using Json = nlohmann::ordered_json;
   const auto& lat = w.latency_all();
-  std::ofstream j(path);
-  j << "{\"session_id\":" << str(s.session_id) << ",\"session_dir\":" << str(s.dir) << ",\"db\":" << str(s.db)
-    << ",\"recorded\":" << (s.recorded ? "true" : "false")
-    << ",\"wrist_rmse_cm\":" << num(live_eval ? live_eval->wrist.rmse_cm : NAN)
-    << ",\"elbow_rmse_cm\":" << num(live_eval ? live_eval->elbow.rmse_cm : NAN)
-    << ",\"wrist_p99_cm\":" << num(live_eval ? live_eval->wrist.p99_cm : NAN)
-    << ",\"elbow_p99_cm\":" << num(live_eval ? live_eval->elbow.p99_cm : NAN)
-    << ",\"offline_wrist_rmse_cm\":" << num(offline_eval ? offline_eval->wrist.rmse_cm : NAN)
-    << ",\"offline_elbow_rmse_cm\":" << num(offline_eval ? offline_eval->elbow.rmse_cm : NAN)
-    << ",\"arm_states\":" << arm_states << ",\"deadline_missed\":" << s.deadline_missed
-    << ",\"samples_rejected\":" << s.samples_rejected << ",\"latency_p50_us\":" << num(lat.percentile(0.5))
-    << ",\"latency_p99_us\":" << num(lat.percentile(0.99)) << ",\"imu_samples\":" << w.imu_inputs().size()
-    << ",\"detections\":" << w.detection_inputs().size() << ",\"vision_source\":" << str(s.vision_source)
-    << ",\"imu_source\":" << str(s.imu_source)
-    << ",\"imu_minus_vision_clock_us\":" << num(s.clock_offset_us.value_or(NAN))
-    << ",\"tracker_px_error_median\":" << num(px_error) << "}\n";
+  const auto fig = [](const io::Evaluation* e, io::JointError io::Evaluation::*joint,
+                      double io::JointError::*what) { return e ? (e->*joint).*what : NAN; };
+  const Json j = {
+      {"session_id", s.session_id},
+      {"session_dir", s.dir},
+      {"db", s.db},
+      {"recorded", s.recorded},
+      {"wrist_rmse_cm", fig(live_eval, &io::Evaluation::wrist, &io::JointError::rmse_cm)},
+      {"elbow_rmse_cm", fig(live_eval, &io::Evaluation::elbow, &io::JointError::rmse_cm)},
+      {"wrist_p99_cm", fig(live_eval, &io::Evaluation::wrist, &io::JointError::p99_cm)},
+      {"elbow_p99_cm", fig(live_eval, &io::Evaluation::elbow, &io::JointError::p99_cm)},
+      {"offline_wrist_rmse_cm", fig(offline_eval, &io::Evaluation::wrist, &io::JointError::rmse_cm)},
+      {"offline_elbow_rmse_cm", fig(offline_eval, &io::Evaluation::elbow, &io::JointError::rmse_cm)},
+      {"arm_states", arm_states},
+      {"deadline_missed", s.deadline_missed},
+      {"samples_rejected", s.samples_rejected},
+      {"latency_p50_us", lat.percentile(0.5)},
+      {"latency_p99_us", lat.percentile(0.99)},
+      {"imu_samples", w.imu_inputs().size()},
+      {"detections", w.detection_inputs().size()},
+      {"vision_source", s.vision_source},
+      {"imu_source", s.imu_source},
+      {"imu_minus_vision_clock_us", s.clock_offset_us.value_or(NAN)},
+      {"tracker_px_error_median", px_error}};
+  std::ofstream out(path);
+  out << j.dump(-1, ' ', false, Json::error_handler_t::replace) << "\n";
+  out.close();
+  if (!out) {
+    std::fprintf(stderr, "demo: could not write the summary to %s\n", path.c_str());
+    return;
+  }
   std::fprintf(stderr, "demo: summary written to %s\n", path.c_str());
 }
 }  // namespace

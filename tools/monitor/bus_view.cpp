@@ -2,6 +2,8 @@
 
 #include <armtrack/live/session.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -13,14 +15,6 @@ namespace {
 // reported by liveliness and deadline statuses instead).
 constexpr int64_t kGoneNs = 3'000'000'000;
 
-std::string json_text(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) >= 0x20) o += c;
-  }
-  return o + "\"";
-}
 std::string num(double v) {
   if (!std::isfinite(v)) return "null";
   char b[32];
@@ -128,43 +122,48 @@ std::string BusView::table(int64_t now_ns) const {
 }
 
 std::string BusView::json(int64_t now_ns) const {
-  std::ostringstream o;
-  o << "{\"t_ns\":" << now_ns << ",\"writers\":[";
-  bool first = true;
-  for (const auto& [key, w] : writers_) {
-    o << (first ? "" : ",") << "{\"topic\":" << json_text(key.topic)
-      << ",\"patient\":" << json_text(key.patient) << ",\"source\":" << json_text(key.source)
-      << ",\"publication\":" << key.publication << ",\"rate_hz\":" << num(w.last_rate_hz)
-      << ",\"expected_rate_hz\":" << num(w.stats.expected_rate_hz) << ",\"samples\":" << w.stats.samples
-      << ",\"samples_lost\":" << w.stats.samples_lost
-      << ",\"gone\":" << (now_ns - w.last_receipt_ns > kGoneNs ? "true" : "false")
-      << ",\"latency_p50_us\":" << num(w.last_p50_us) << ",\"latency_p99_us\":" << num(w.last_p99_us)
-      << ",\"latency_max_us\":" << num(w.last_max_us) << "}";
-    first = false;
-  }
-  o << "],\"topics\":[";
-  first = true;
-  for (const auto& [name, t] : topics_) {
-    o << (first ? "" : ",") << "{\"topic\":" << json_text(name) << ",\"matched\":" << t.matched
-      << ",\"alive_writers\":" << t.alive_writers << ",\"not_alive_writers\":" << t.not_alive_writers
-      << ",\"deadline_missed\":" << t.deadline_missed << ",\"samples_lost\":" << t.lost
-      << ",\"samples_rejected\":" << t.rejected << "}";
-    first = false;
-  }
-  o << "],\"health\":[";
-  first = true;
-  for (const auto& [k, h] : health_) {
-    o << (first ? "" : ",") << "{\"node\":" << json_text(h.node) << ",\"topic\":" << json_text(h.topic)
-      << ",\"patient\":" << json_text(h.patient_id) << ",\"reader\":" << (h.reader ? "true" : "false")
-      << ",\"rate_hz\":" << num(h.rate_hz) << ",\"samples\":" << h.samples
-      << ",\"samples_rejected\":" << h.samples_rejected << ",\"samples_lost\":" << h.samples_lost
-      << ",\"deadline_missed\":" << h.deadline_missed << ",\"alive\":" << (h.alive ? "true" : "false")
-      << ",\"latency_p50_us\":" << num(h.latency_p50_us) << ",\"latency_p99_us\":" << num(h.latency_p99_us)
-      << ",\"alarms\":" << h.alarms << ",\"status\":" << json_text(h.status) << "}";
-    first = false;
-  }
-  o << "]}";
-  return o.str();
+  using Json = nlohmann::ordered_json;
+  // Percentiles of a period without samples are NaN: nlohmann writes them as null.
+  Json writers = Json::array(), topics = Json::array(), health = Json::array();
+  for (const auto& [key, w] : writers_)
+    writers.push_back({{"topic", key.topic},
+                       {"patient", key.patient},
+                       {"source", key.source},
+                       {"publication", key.publication},
+                       {"rate_hz", w.last_rate_hz},
+                       {"expected_rate_hz", w.stats.expected_rate_hz},
+                       {"samples", w.stats.samples},
+                       {"samples_lost", w.stats.samples_lost},
+                       {"gone", now_ns - w.last_receipt_ns > kGoneNs},
+                       {"latency_p50_us", w.last_p50_us},
+                       {"latency_p99_us", w.last_p99_us},
+                       {"latency_max_us", w.last_max_us}});
+  for (const auto& [name, t] : topics_)
+    topics.push_back({{"topic", name},
+                      {"matched", t.matched},
+                      {"alive_writers", t.alive_writers},
+                      {"not_alive_writers", t.not_alive_writers},
+                      {"deadline_missed", t.deadline_missed},
+                      {"samples_lost", t.lost},
+                      {"samples_rejected", t.rejected}});
+  for (const auto& [k, h] : health_)
+    health.push_back({{"node", std::string(h.node)},
+                      {"topic", std::string(h.topic)},
+                      {"patient", std::string(h.patient_id)},
+                      {"reader", h.reader},
+                      {"rate_hz", h.rate_hz},
+                      {"samples", h.samples},
+                      {"samples_rejected", h.samples_rejected},
+                      {"samples_lost", h.samples_lost},
+                      {"deadline_missed", h.deadline_missed},
+                      {"alive", h.alive},
+                      {"latency_p50_us", h.latency_p50_us},
+                      {"latency_p99_us", h.latency_p99_us},
+                      {"alarms", h.alarms},
+                      {"status", std::string(h.status)}});
+  const Json o = {{"t_ns", now_ns}, {"writers", writers}, {"topics", topics}, {"health", health}};
+  // A status string from the bus is not trusted to be UTF-8: bad bytes are replaced, never thrown on.
+  return o.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
 }  // namespace armtrack::monitor

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 #include <armtrack/io/evaluation.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 
 namespace armtrack::io {
@@ -68,9 +70,10 @@ TEST(Evaluation, json_and_table_carry_the_figures) {
   std::vector<est::ArmEstimate> states = {state_at(1.0, {0.01, 0, 0}, {0, 0, 0}),
                                           state_at(2.0, {0.03, 0, 0}, {0, 0, 0})};
   const auto e = evaluate(states, moving_truth());
-  const std::string json = format_eval_json(e);
-  EXPECT_NE(json.find("\"wrist\": {\"mean_x_cm\": 2,"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"fused\": 2"), std::string::npos) << json;
+  const auto json = nlohmann::json::parse(format_eval_json(e));
+  EXPECT_DOUBLE_EQ(json["wrist"]["mean_x_cm"].get<double>(), 2.0) << json;
+  EXPECT_EQ(json["modes"]["fused"], 2) << json;
+  EXPECT_EQ(json["evaluated"], e.evaluated) << json;
   const std::string table = format_eval_table(e, "circle");
   EXPECT_NE(table.find("2.00/1.00"), std::string::npos) << table;
 }

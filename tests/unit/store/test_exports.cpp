@@ -4,6 +4,8 @@
 #include <armtrack/store/export.hpp>
 #include <armtrack/store/session_writer.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include "fixtures.hpp"
 #include "spec_readers.hpp"
 
@@ -161,11 +163,14 @@ TEST_F(StoreExport, report_is_self_contained_html_with_plots_and_matching_json) 
   EXPECT_NE(html.find("Data quality"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"));  // no external resource
-  const auto json = metrics_json(data_, metrics, quality);
-  char rom[64];
-  std::snprintf(rom, sizeof rom, "\"elbow_flexion_rom_deg\": %.6g", metrics.session.elbow_flexion_rom_deg);
-  EXPECT_NE(json.find(rom), std::string::npos) << json;
-  EXPECT_NE(json.find("\"patient_id\": \"P07\""), std::string::npos);
+  const auto text = metrics_json(data_, metrics, quality);
+  const auto json = nlohmann::json::parse(text);  // throws on a malformed document
+  EXPECT_DOUBLE_EQ(json["session"]["elbow_flexion_rom_deg"].get<double>(),
+                   metrics.session.elbow_flexion_rom_deg);
+  EXPECT_EQ(json["patient_id"], "P07");
+  EXPECT_EQ(json["repetitions"].size(), metrics.repetitions.size());
+  EXPECT_EQ(json["data_quality"]["arm_states"].get<std::int64_t>(), quality.arm_states);
+  EXPECT_LT(text.find("\"armtrack_version\""), text.find("\"data_quality\""));  // keys in written order
 }
 
 }  // namespace
