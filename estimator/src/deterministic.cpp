@@ -1,6 +1,7 @@
 // Deterministic fusion method (paper section 6.1).
 #include <armtrack/estimator/arm_model.hpp>
 #include <armtrack/estimator/deterministic.hpp>
+#include <armtrack/estimator/ekf.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -58,6 +59,32 @@ double DeterministicSolver::root_cost(const Subject& subject, const Eigen::Quate
   return cost;
 }
 
+void DeterministicSolver::set_covariances(const CameraModel& camera, const Subject& subject,
+                                          const Eigen::Quaterniond& q_W_B, const Ray& ray,
+                                          DeterministicFix& fix) const {
+  // Elbow, eq. (8): e = s + R a, a = (L1, 0, 0); a small rotation error dtheta moves it by
+  // -[R a]x dtheta.
+  const double s_th = options_.orientation_sigma_rad;
+  const Eigen::Matrix3d Ja = skew(q_W_B * Eigen::Vector3d(subject.upper_arm_length, 0.0, 0.0));
+  fix.cov_elbow_W = s_th * s_th * Ja * Ja.transpose();
+  // Wrist w = o + lambda d on |w - e| = L2 (eq. 9-11). With r = w - e, implicit differentiation of
+  // |o + lambda d - e|^2 = L2^2 gives dlambda = (r.de - lambda r.dd) / (r.d), so
+  //   dw = d r^T / (r.d) de + lambda (I - d r^T / (r.d)) dd,
+  // dd the ray's direction error from the pixel noise (sigma_px / f per lateral axis). Near the
+  // tangent r.d -> 0 and the depth is unbounded: the denominator is held at 5 % of L2 (about 3 deg).
+  const Eigen::Vector3d d = ray.dir_W, r = fix.p_wrist_W - fix.p_elbow_W;
+  const double lambda = (fix.p_wrist_W - ray.origin_W).dot(d);
+  double rd = r.dot(d);
+  const double floor = 0.05 * subject.forearm_length;
+  if (std::abs(rd) < floor) rd = rd < 0.0 ? -floor : floor;
+  const Eigen::Matrix3d Je = d * r.transpose() / rd;
+  const Eigen::Matrix3d Jd = lambda * (Eigen::Matrix3d::Identity() - Je);
+  const double s_d = options_.pixel_sigma_px / camera.K(0, 0);
+  const Eigen::Matrix3d C_dd = s_d * s_d * (Eigen::Matrix3d::Identity() - d * d.transpose());
+  const Eigen::Matrix3d C = Je * fix.cov_elbow_W * Je.transpose() + Jd * C_dd * Jd.transpose();
+  fix.cov_wrist_W = 0.5 * (C + C.transpose());
+}
+
 std::optional<DeterministicFix> DeterministicSolver::solve(const CameraModel& camera, const Subject& subject,
                                                            const Eigen::Quaterniond& q_W_B,
                                                            const Eigen::Vector2d& uv_px, double t) {
@@ -87,6 +114,7 @@ std::optional<DeterministicFix> DeterministicSolver::solve(const CameraModel& ca
     }
     fix.alpha_rad = hinge_angle_B(subject.side, q_W_B.conjugate() * (fix.p_wrist_W - fix.p_elbow_W));
   }
+  set_covariances(camera, subject, q_W_B, ray, fix);
   before_last_ = last_;
   last_ = fix;
   return fix;

@@ -31,13 +31,11 @@ Eigen::Vector3d WristEkf::orientation_variance() const {
   return {h * h, h * h, v * v};
 }
 
-namespace {
 Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
   Eigen::Matrix3d S;
   S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
   return S;
 }
-}  // namespace
 
 StateMatrix WristEkf::transition(double dt, const Eigen::Vector3d& f_W) const {
   // eq. (4-5) with a = a_meas + b + f_W x eps, first-order Gauss-Markov bias and orientation error.
@@ -154,6 +152,21 @@ Eigen::Vector3d elbow_estimate(const Subject& subject, const Eigen::Quaterniond&
                                const StateVector& x) {
   const Eigen::Vector3d u_W = q_W_B * Eigen::Vector3d(subject.forearm_length, 0.0, 0.0);
   return x.segment<3>(kIdxP) - u_W + x.segment<3>(kIdxE).cross(u_W);  // eq. (16) with R_true = Exp(-eps) R
+}
+
+Eigen::Matrix3d elbow_covariance(const Subject& subject, const Eigen::Quaterniond& q_W_B,
+                                 const StateMatrix& P, const EkfOptions& options) {
+  const Eigen::Vector3d u_W = q_W_B * Eigen::Vector3d(subject.forearm_length, 0.0, 0.0);
+  const Eigen::Matrix3d Ju = -skew(u_W);  // d(eps x u)/d(eps)
+  Eigen::Matrix3d P_ee = P.block<3, 3>(kIdxE, kIdxE);
+  if (P_ee.trace() <= 0.0) {
+    const double h = options.orient_sigma_horizontal_rad, v = options.orient_sigma_vertical_rad;
+    P_ee = Eigen::Vector3d(h * h, h * h, v * v).asDiagonal();
+  }
+  const Eigen::Matrix3d P_pe = P.block<3, 3>(kIdxP, kIdxE);
+  const Eigen::Matrix3d C = P.block<3, 3>(kIdxP, kIdxP) + P_pe * Ju.transpose() + Ju * P_pe.transpose() +
+                            Ju * P_ee * Ju.transpose();
+  return 0.5 * (C + C.transpose());
 }
 
 double upper_arm_residual(const Subject& subject, const Eigen::Quaterniond& q_W_B, const StateVector& x,

@@ -69,20 +69,34 @@ ArmEstimate Tracker::make_estimate(const Core& core, const ImuMeasurement& imu) 
   e.p_wrist_W = s.x.segment<3>(kIdxP);
   e.v_wrist_W = s.x.segment<3>(kIdxV);
   e.cov_wrist_W = s.P.block<3, 3>(kIdxP, kIdxP);
-  if (core.hyps.size() == 2 && core.decided && options_.blend_hypotheses) {
-    // Two roots not yet told apart: the mixture mean (weights exp(-cost / 2)) and its covariance,
-    // which bounds the error by the roots' separation instead of betting on one of them.
+  e.cov_elbow_W = elbow_covariance(subject_, imu.q_W_B, s.P, options_.ekf);
+  StateVector x_out = s.x;
+  if (core.hyps.size() == 2) {
+    // Two roots not yet told apart: the reported point is the likelier root (or, blended, the
+    // mixture mean, weights exp(-cost / 2)); its covariances are the mixture's second moments about
+    // that point, so that they span both roots instead of betting on one of them.
     const Hypothesis &a = core.hyps[0], &b = core.hyps[1];
     const double wa = 1.0 / (1.0 + std::exp(-0.5 * (b.cost - a.cost)));
-    const Eigen::Vector3d pa = a.ekf.p_W(), pb = b.ekf.p_W();
-    e.p_wrist_W = wa * pa + (1.0 - wa) * pb;
-    e.v_wrist_W = wa * a.ekf.v_W() + (1.0 - wa) * b.ekf.v_W();
-    const Eigen::Vector3d da = pa - e.p_wrist_W, db = pb - e.p_wrist_W;
-    e.cov_wrist_W = wa * (a.ekf.state().P.block<3, 3>(kIdxP, kIdxP) + da * da.transpose()) +
-                    (1.0 - wa) * (b.ekf.state().P.block<3, 3>(kIdxP, kIdxP) + db * db.transpose());
+    if (core.decided && options_.blend_hypotheses) {
+      x_out.segment<3>(kIdxP) = wa * a.ekf.p_W() + (1.0 - wa) * b.ekf.p_W();
+      x_out.segment<3>(kIdxV) = wa * a.ekf.v_W() + (1.0 - wa) * b.ekf.v_W();
+    }
+    const Eigen::Vector3d m_wrist = x_out.segment<3>(kIdxP),
+                          m_elbow = elbow_estimate(subject_, imu.q_W_B, x_out);
+    e.cov_wrist_W.setZero();
+    e.cov_elbow_W.setZero();
+    for (const Hypothesis* h : {&a, &b}) {
+      const double w = h == &a ? wa : 1.0 - wa;
+      const EkfState& hs = h->ekf.state();
+      const Eigen::Vector3d dw = hs.x.segment<3>(kIdxP) - m_wrist;
+      const Eigen::Vector3d de = elbow_estimate(subject_, imu.q_W_B, hs.x) - m_elbow;
+      e.cov_wrist_W += w * (hs.P.block<3, 3>(kIdxP, kIdxP) + dw * dw.transpose());
+      e.cov_elbow_W += w * (elbow_covariance(subject_, imu.q_W_B, hs.P, options_.ekf) + de * de.transpose());
+    }
+    e.p_wrist_W = m_wrist;
+    e.v_wrist_W = x_out.segment<3>(kIdxV);
+    e.ambiguous = true;
   }
-  StateVector x_out = s.x;
-  x_out.segment<3>(kIdxP) = e.p_wrist_W;
   e.p_elbow_W = elbow_estimate(subject_, imu.q_W_B, x_out);  // eq. (16), orientation error removed
   e.p_shoulder_W = subject_.p_shoulder_W;
   e.angles = joint_angles(subject_, e.p_shoulder_W, e.p_elbow_W, e.p_wrist_W);
@@ -105,6 +119,10 @@ std::optional<ArmEstimate> Tracker::deterministic_estimate(const Core& core,
   // The hinge side of the sensor gives the forearm's direction even with a straight elbow.
   const Eigen::Vector3d hint_W = imu.q_W_B * forearm_direction_B(subject_.side, 0.5 * 3.141592653589793);
   e.angles = joint_angles(subject_, e.p_shoulder_W, e.p_elbow_W, e.p_wrist_W, hint_W);
+  if (const auto& fix = core.deterministic.last()) {
+    e.cov_elbow_W = fix->cov_elbow_W;
+    e.cov_wrist_W = fix->cov_wrist_W;
+  }
   e.mode = Mode::kDeterministic;
   e.vision_used = core.deterministic.last() && core.deterministic.last()->t > imu.t - 0.011;
   return e;

@@ -1,5 +1,6 @@
 // states.csv: the estimator's output, one row per IMU sample. The first twelve columns are fixed by
-// issue 3; the extras (shoulder, velocity, wrist covariance, flags) follow and are optional on reading.
+// issue 3; the extras (shoulder, velocity, wrist covariance, flags, elbow covariance, the undecided-root
+// flag) follow and are optional on reading.
 #include <armtrack/io/session_folder.hpp>
 
 #include <array>
@@ -16,7 +17,7 @@ constexpr std::array<std::string_view, 12> kFixed = {
     "t",         "wx",           "wy",  "wz", "ex", "ey", "ez", "flexion_deg", "elevation_deg",
     "plane_deg", "rotation_deg", "mode"};
 // Extras after the fixed columns, in this order; optional when reading (a missing one reads as 0).
-constexpr std::array<std::string_view, 15> kExtras = {"sx",
+constexpr std::array<std::string_view, 22> kExtras = {"sx",
                                                       "sy",
                                                       "sz",
                                                       "vx",
@@ -30,7 +31,14 @@ constexpr std::array<std::string_view, 15> kExtras = {"sx",
                                                       "cov_zz",
                                                       "vision_used",
                                                       "outlier_rejected",
-                                                      "constraint_residual_m"};
+                                                      "constraint_residual_m",
+                                                      "elbow_cov_xx",
+                                                      "elbow_cov_xy",
+                                                      "elbow_cov_xz",
+                                                      "elbow_cov_yy",
+                                                      "elbow_cov_yz",
+                                                      "elbow_cov_zz",
+                                                      "ambiguous"};
 constexpr std::size_t kNumExtras = kExtras.size();
 
 struct Mode2Name {
@@ -89,12 +97,19 @@ std::vector<est::ArmEstimate> read_states_csv(const std::filesystem::path& file)
     s.mode = *mode;
     s.p_shoulder_W = {opt(0, 0.0), opt(1, 0.0), opt(2, 0.0)};
     s.v_wrist_W = {opt(3, 0.0), opt(4, 0.0), opt(5, 0.0)};
-    const double xx = opt(6, 0.0), xy = opt(7, 0.0), xz = opt(8, 0.0), yy = opt(9, 0.0), yz = opt(10, 0.0),
-                 zz = opt(11, 0.0);
-    s.cov_wrist_W << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    const auto symmetric = [&](std::size_t i) {
+      const double xx = opt(i, 0.0), xy = opt(i + 1, 0.0), xz = opt(i + 2, 0.0), yy = opt(i + 3, 0.0),
+                   yz = opt(i + 4, 0.0), zz = opt(i + 5, 0.0);
+      Eigen::Matrix3d P;
+      P << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+      return P;
+    };
+    s.cov_wrist_W = symmetric(6);
     s.vision_used = opt(12, 0.0) != 0.0;
     s.outlier_rejected = opt(13, 0.0) != 0.0;
     s.constraint_residual_m = opt(14, 0.0);
+    s.cov_elbow_W = symmetric(15);
+    s.ambiguous = opt(21, 0.0) != 0.0;
     rows.push_back(s);
   }
   return rows;
@@ -114,11 +129,15 @@ void write_states_csv(const std::filesystem::path& file, const std::vector<est::
     out.cell(mode_name(r.mode));
     for (int i = 0; i < 3; ++i) out.number(r.p_shoulder_W[i]);
     for (int i = 0; i < 3; ++i) out.number(r.v_wrist_W[i]);
-    const auto& P = r.cov_wrist_W;
-    for (const double v : {P(0, 0), P(0, 1), P(0, 2), P(1, 1), P(1, 2), P(2, 2)}) out.number(v);
+    const auto upper = [&](const Eigen::Matrix3d& P) {
+      for (const double v : {P(0, 0), P(0, 1), P(0, 2), P(1, 1), P(1, 2), P(2, 2)}) out.number(v);
+    };
+    upper(r.cov_wrist_W);
     out.integer(r.vision_used ? 1 : 0);
     out.integer(r.outlier_rejected ? 1 : 0);
     out.number(r.constraint_residual_m);
+    upper(r.cov_elbow_W);
+    out.integer(r.ambiguous ? 1 : 0);
     out.end_row();
   }
   out.flush();

@@ -94,16 +94,20 @@ uint32_t arm_flags(const est::ArmEstimate& e) {
   if (e.mode == est::Mode::kOccluded) f |= armtrack_msg_ARM_OCCLUDED;
   if (e.mode == est::Mode::kInertial) f |= armtrack_msg_ARM_INERTIAL_ONLY;
   if (e.outlier_rejected) f |= armtrack_msg_ARM_OUTLIER_REJECTED;
+  if (e.ambiguous) f |= armtrack_msg_ARM_AMBIGUOUS;
   return f;
 }
 
-armtrack_msg_ArmState to_msg(const est::ArmEstimate& e) {
+armtrack_msg_ArmState to_msg(const est::ArmEstimate& e, armtrack_msg_ArmTrack track, double lag_s) {
   armtrack_msg_ArmState s{};
+  s.track = track;
+  s.lag_s = lag_s;
   s.p_wrist_W = msg(e.p_wrist_W);
   s.p_elbow_W = msg(e.p_elbow_W);
   s.p_shoulder_W = msg(e.p_shoulder_W);
   s.v_wrist_W = msg(e.v_wrist_W);
   copy_row_major<3, 3>(e.cov_wrist_W, s.cov_wrist_W);
+  copy_row_major<3, 3>(e.cov_elbow_W, s.cov_elbow_W);
   s.elbow_flexion_deg = e.angles.elbow_flexion_deg;
   s.shoulder_elevation_deg = e.angles.shoulder_elevation_deg;
   s.shoulder_plane_deg = e.angles.shoulder_plane_deg;
@@ -124,6 +128,7 @@ est::ArmEstimate to_est(const armtrack_msg_ArmState& s, const TimeBase& base) {
   e.p_shoulder_W = vec(s.p_shoulder_W);
   e.v_wrist_W = vec(s.v_wrist_W);
   e.cov_wrist_W = row_major<3, 3>(s.cov_wrist_W);
+  e.cov_elbow_W = row_major<3, 3>(s.cov_elbow_W);
   e.angles = {s.elbow_flexion_deg, s.shoulder_elevation_deg, s.shoulder_plane_deg, s.shoulder_rotation_deg};
   e.mode = s.method == armtrack_msg_METHOD_DETERMINISTIC     ? est::Mode::kDeterministic
            : (s.flags & armtrack_msg_ARM_INERTIAL_ONLY) != 0 ? est::Mode::kInertial
@@ -131,12 +136,14 @@ est::ArmEstimate to_est(const armtrack_msg_ArmState& s, const TimeBase& base) {
                                                              : est::Mode::kFused;
   e.vision_used = (s.flags & armtrack_msg_ARM_VISION_USED) != 0;
   e.outlier_rejected = (s.flags & armtrack_msg_ARM_OUTLIER_REJECTED) != 0;
+  e.ambiguous = (s.flags & armtrack_msg_ARM_AMBIGUOUS) != 0;
   e.constraint_residual_m = s.constraint_residual_m;
   return e;
 }
 
 const char* mode_text(const armtrack_msg_ArmState& s) {
   if (s.method == armtrack_msg_METHOD_DETERMINISTIC) return "deterministic";
+  if (s.flags & armtrack_msg_ARM_AMBIGUOUS) return "uncertain";
   if (s.flags & armtrack_msg_ARM_INERTIAL_ONLY) return "inertial";
   if (s.flags & armtrack_msg_ARM_OCCLUDED) return "occluded";
   return "fused";

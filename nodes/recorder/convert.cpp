@@ -69,7 +69,10 @@ store::ArmStateRecord to_record(const armtrack_msg_ArmState& a, std::int64_t t_r
   r.p_elbow_W = v(a.p_elbow_W);
   r.p_shoulder_W = v(a.p_shoulder_W);
   r.v_wrist_W = v(a.v_wrist_W);
-  for (std::size_t i = 0; i < 9; ++i) r.cov_wrist_W[i] = a.cov_wrist_W[i];
+  for (std::size_t i = 0; i < 9; ++i) {
+    r.cov_wrist_W[i] = a.cov_wrist_W[i];
+    r.cov_elbow_W[i] = a.cov_elbow_W[i];
+  }
   r.elbow_flexion_deg = a.elbow_flexion_deg;
   r.shoulder_elevation_deg = a.shoulder_elevation_deg;
   r.shoulder_plane_deg = a.shoulder_plane_deg;

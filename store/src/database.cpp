@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "schema.hpp"
 #include "sqlite_util.hpp"
@@ -164,12 +165,34 @@ void Database::prepare_schema(const OpenOptions& options) {
   // checkpoints (the only fsyncs with synchronous=NORMAL) come every ~16 MiB of WAL, not every 4 MiB.
   detail::exec(db_, "PRAGMA cache_size=-65536");
   detail::exec(db_, "PRAGMA wal_autocheckpoint=4000");
-  if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) return;
+  if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) {
+    migrate(detail::query_int(db_, "PRAGMA user_version"));
+    return;
+  }
   detail::Transaction tx(db_);
   detail::exec(db_, detail::kSchemaSql);
   detail::exec(db_, ("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str());
   detail::exec(db_, ("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   tx.commit();
+}
+
+namespace {
+// One function per schema step, each self-contained (the lead renumbers steps at merges).
+void migrate_1_to_2(sqlite3* db) { detail::exec(db, detail::kMigrate1To2Sql); }
+}  // namespace
+
+// Brings an older armtrack file up to kSchemaVersion, each step in its own transaction with its
+// version number, so that a failure leaves the file at the last complete step.
+void Database::migrate(std::int64_t from_version) {
+  using Step = void (*)(sqlite3*);
+  static constexpr Step kSteps[] = {nullptr, migrate_1_to_2};  // kSteps[v] goes from v to v + 1
+  static_assert(std::size(kSteps) == kSchemaVersion, "one migration step per schema version");
+  for (std::int64_t v = from_version; v < kSchemaVersion; ++v) {
+    detail::Transaction tx(db_);
+    kSteps[v](db_);
+    detail::exec(db_, ("PRAGMA user_version=" + std::to_string(v + 1)).c_str());
+    tx.commit();
+  }
 }
 
 // A session still 'open' with no recorder alive was cut off by a crash (kill -9, power loss): its

@@ -16,7 +16,10 @@ est::ArmEstimate to_estimate(const ArmStateRecord& r) {
   e.p_elbow_W = v3(r.p_elbow_W);
   e.p_shoulder_W = v3(r.p_shoulder_W);
   e.v_wrist_W = v3(r.v_wrist_W);
-  for (int i = 0; i < 9; ++i) e.cov_wrist_W(i / 3, i % 3) = r.cov_wrist_W[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 9; ++i) {
+    e.cov_wrist_W(i / 3, i % 3) = r.cov_wrist_W[static_cast<std::size_t>(i)];
+    e.cov_elbow_W(i / 3, i % 3) = r.cov_elbow_W[static_cast<std::size_t>(i)];
+  }
   e.angles.elbow_flexion_deg = r.elbow_flexion_deg;
   e.angles.shoulder_elevation_deg = r.shoulder_elevation_deg;
   e.angles.shoulder_plane_deg = r.shoulder_plane_deg;
@@ -31,6 +34,7 @@ est::ArmEstimate to_estimate(const ArmStateRecord& r) {
     e.mode = est::Mode::kFused;
   e.vision_used = (r.flags & kArmVisionUsed) != 0;
   e.outlier_rejected = (r.flags & kArmOutlierRejected) != 0;
+  e.ambiguous = (r.flags & kArmAmbiguous) != 0;
   e.constraint_residual_m = r.constraint_residual_m;
   return e;
 }
@@ -43,7 +47,10 @@ ArmStateRecord from_estimate(const est::ArmEstimate& e, std::int64_t t0_ns) {
   r.p_elbow_W = a3(e.p_elbow_W);
   r.p_shoulder_W = a3(e.p_shoulder_W);
   r.v_wrist_W = a3(e.v_wrist_W);
-  for (int i = 0; i < 9; ++i) r.cov_wrist_W[static_cast<std::size_t>(i)] = e.cov_wrist_W(i / 3, i % 3);
+  for (int i = 0; i < 9; ++i) {
+    r.cov_wrist_W[static_cast<std::size_t>(i)] = e.cov_wrist_W(i / 3, i % 3);
+    r.cov_elbow_W[static_cast<std::size_t>(i)] = e.cov_elbow_W(i / 3, i % 3);
+  }
   r.elbow_flexion_deg = e.angles.elbow_flexion_deg;
   r.shoulder_elevation_deg = e.angles.shoulder_elevation_deg;
   r.shoulder_plane_deg = e.angles.shoulder_plane_deg;
@@ -51,7 +58,7 @@ ArmStateRecord from_estimate(const est::ArmEstimate& e, std::int64_t t0_ns) {
   r.method = e.mode == est::Mode::kDeterministic ? 0 : 3;
   r.flags = (e.vision_used ? kArmVisionUsed : 0u) | (e.outlier_rejected ? kArmOutlierRejected : 0u) |
             (e.mode == est::Mode::kOccluded ? kArmOccluded : 0u) |
-            (e.mode == est::Mode::kInertial ? kArmInertialOnly : 0u);
+            (e.mode == est::Mode::kInertial ? kArmInertialOnly : 0u) | (e.ambiguous ? kArmAmbiguous : 0u);
   r.constraint_residual_m = e.constraint_residual_m;
   return r;
 }

@@ -52,6 +52,7 @@ void insert(Statement& s, std::int64_t track, const ArmStateRecord& r) {
   s.bind(c + 2, r.shoulder_plane_deg).bind(c + 3, r.shoulder_rotation_deg);
   s.bind(c + 4, std::int64_t{r.method}).bind(c + 5, std::int64_t{r.flags});
   s.bind(c + 6, r.constraint_residual_m);
+  bind_all(s, c + 7, r.cov_elbow_W);
   s.run();
 }
 
@@ -116,6 +117,7 @@ ArmStateRecord read_arm_state(const Statement& s, int c) {
   r.method = static_cast<std::int32_t>(s.i64(c + 4));
   r.flags = static_cast<std::uint32_t>(s.i64(c + 5));
   r.constraint_residual_m = s.f64(c + 6);
+  if (s.columns() >= c + 7 + 9) read_all(s, c + 7, r.cov_elbow_W);  // schema 2 (a schema-1 file read-only: 0)
   return r;
 }
 

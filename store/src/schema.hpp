@@ -51,7 +51,8 @@ CREATE TABLE arm_states (
   vx REAL, vy REAL, vz REAL,
   c0 REAL, c1 REAL, c2 REAL, c3 REAL, c4 REAL, c5 REAL, c6 REAL, c7 REAL, c8 REAL,
   flexion_deg REAL, elevation_deg REAL, plane_deg REAL, rotation_deg REAL,
-  method INTEGER, flags INTEGER, constraint_residual_m REAL
+  method INTEGER, flags INTEGER, constraint_residual_m REAL,
+  ce0 REAL, ce1 REAL, ce2 REAL, ce3 REAL, ce4 REAL, ce5 REAL, ce6 REAL, ce7 REAL, ce8 REAL
 );
 CREATE INDEX arm_states_by_track ON arm_states (track, t_meas_ns);
 CREATE TABLE node_health (
@@ -63,11 +64,22 @@ CREATE TABLE node_health (
 CREATE INDEX node_health_by_session ON node_health (session, t_ns);
 )sql";
 
+// Schema 1 -> 2: the elbow's position covariance (ArmState.cov_elbow_W, row-major), appended so that
+// `SELECT *` reads migrated and new files alike; states recorded before read as 0.
+inline constexpr const char* kMigrate1To2Sql = R"sql(
+ALTER TABLE arm_states ADD COLUMN ce0 REAL; ALTER TABLE arm_states ADD COLUMN ce1 REAL;
+ALTER TABLE arm_states ADD COLUMN ce2 REAL; ALTER TABLE arm_states ADD COLUMN ce3 REAL;
+ALTER TABLE arm_states ADD COLUMN ce4 REAL; ALTER TABLE arm_states ADD COLUMN ce5 REAL;
+ALTER TABLE arm_states ADD COLUMN ce6 REAL; ALTER TABLE arm_states ADD COLUMN ce7 REAL;
+ALTER TABLE arm_states ADD COLUMN ce8 REAL;
+)sql";
+
 inline constexpr const char* kInsertImu =
     "INSERT INTO imu_samples VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
 inline constexpr const char* kInsertDetection = "INSERT INTO detections VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
 inline constexpr const char* kInsertArmState =
-    "INSERT INTO arm_states VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+    "INSERT INTO arm_states VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,"
+    "?,?,?,?,?,?,?,?,?)";
 inline constexpr const char* kInsertHealth =
     "INSERT INTO node_health VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
 

@@ -65,7 +65,11 @@ std::vector<Event> make_timeline(const store::SessionData& d, const TimelineOpti
       s.p_elbow_W = v(r.p_elbow_W);
       s.p_shoulder_W = v(r.p_shoulder_W);
       s.v_wrist_W = v(r.v_wrist_W);
-      for (std::size_t i = 0; i < 9; ++i) s.cov_wrist_W[i] = r.cov_wrist_W[i];
+      for (std::size_t i = 0; i < 9; ++i) {
+        s.cov_wrist_W[i] = r.cov_wrist_W[i];
+        s.cov_elbow_W[i] = r.cov_elbow_W[i];
+      }
+      s.track = armtrack_msg_TRACK_CAUSAL;  // the recorded live track
       s.elbow_flexion_deg = r.elbow_flexion_deg;
       s.shoulder_elevation_deg = r.shoulder_elevation_deg;
       s.shoulder_plane_deg = r.shoulder_plane_deg;

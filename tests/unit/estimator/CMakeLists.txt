@@ -2,3 +2,4 @@ armtrack_add_gtest(NAME estimator_camera_test SOURCES camera_test.cpp LIBS armtr
 armtrack_add_gtest(NAME estimator_model_test SOURCES model_test.cpp LIBS armtrack_estimator)
 armtrack_add_gtest(NAME estimator_tracker_test SOURCES tracker_test.cpp LIBS armtrack_estimator armtrack_io TIMEOUT 300)
 armtrack_add_gtest(NAME estimator_orientation_filter_test SOURCES orientation_filter_test.cpp LIBS armtrack_estimator armtrack_io)
+armtrack_add_gtest(NAME estimator_covariance_test SOURCES covariance_test.cpp LIBS armtrack_estimator)

@@ -112,6 +112,8 @@ TEST(SessionFolder, states_round_trip_with_the_fixed_header_first) {
   e.vision_used = true;
   e.outlier_rejected = true;
   e.constraint_residual_m = 0.002;
+  e.cov_elbow_W << 2e-4, 1e-6, -4e-6, 1e-6, 3e-4, 5e-6, -4e-6, 5e-6, 9e-4;
+  e.ambiguous = true;
   auto e2 = e;
   e2.t = 1.26;
   e2.mode = est::Mode::kDeterministic;
@@ -133,6 +135,8 @@ TEST(SessionFolder, states_round_trip_with_the_fixed_header_first) {
   EXPECT_TRUE(back[0].vision_used);
   EXPECT_TRUE(back[0].outlier_rejected);
   EXPECT_EQ(back[0].constraint_residual_m, 0.002);
+  EXPECT_EQ(back[0].cov_elbow_W, e.cov_elbow_W);
+  EXPECT_TRUE(back[0].ambiguous);
 }
 
 TEST(SessionFolder, states_reader_accepts_only_the_fixed_columns) {

@@ -90,6 +90,23 @@ TEST(Convert, inertial_mode_sets_inertial_only_flag) {
   EXPECT_TRUE(s.flags & armtrack_msg_ARM_INERTIAL_ONLY);
   EXPECT_FALSE(s.flags & armtrack_msg_ARM_VISION_USED);
   EXPECT_DOUBLE_EQ(s.cov_wrist_W[1], 3.0);
+  EXPECT_EQ(s.track, armtrack_msg_TRACK_CAUSAL);
+  EXPECT_EQ(s.lag_s, 0.0);
+}
+
+TEST(Convert, lagged_ambiguous_state_carries_its_track_lag_flag_and_elbow_covariance) {
+  est::ArmEstimate e;
+  e.ambiguous = true;
+  e.cov_elbow_W(2, 0) = 4e-4;
+  const auto s = live::to_msg(e, armtrack_msg_TRACK_LAGGED, 0.5);
+  EXPECT_EQ(s.track, armtrack_msg_TRACK_LAGGED);
+  EXPECT_EQ(s.lag_s, 0.5);
+  EXPECT_TRUE(s.flags & armtrack_msg_ARM_AMBIGUOUS);
+  EXPECT_DOUBLE_EQ(s.cov_elbow_W[6], 4e-4);
+  EXPECT_STREQ(live::mode_text(s), "uncertain");
+  const auto back = live::to_est(s, live::TimeBase{});
+  EXPECT_TRUE(back.ambiguous);
+  EXPECT_DOUBLE_EQ(back.cov_elbow_W(2, 0), 4e-4);
 }
 
 TEST(InputGate, rejects_nan_old_future_backwards_and_wrong_sensor_and_counts_each) {

@@ -83,6 +83,7 @@ inline ArmStateRecord arm_state(std::uint64_t i, std::int64_t t0 = kT0) {
   a.shoulder_plane_deg = 70.0;
   a.shoulder_rotation_deg = 5.0;
   a.flags = i % 4 == 0 ? kArmVisionUsed : 0u;
+  a.cov_elbow_W = {4e-4, 1e-5, 0.0, 1e-5, 2e-4, 0.0, 0.0, 0.0, 1e-4 + 1e-7 * static_cast<double>(i)};
   return a;
 }
 

@@ -94,9 +94,54 @@ TEST(StoreDatabase, reads_back_every_field_recorded) {
   ASSERT_EQ(arm.size(), 400u);
   EXPECT_EQ(arm[77].p_wrist_W, arm_state(77).p_wrist_W);
   EXPECT_DOUBLE_EQ(arm[77].elbow_flexion_deg, arm_state(77).elbow_flexion_deg);
+  EXPECT_EQ(arm[77].cov_elbow_W, arm_state(77).cov_elbow_W);
   const auto stats = db.topic_stats(s.key);
   EXPECT_NEAR(stats[0].rate_hz, 100.0, 1e-6);
   EXPECT_NEAR(stats[1].rate_hz, 25.0, 1e-6);
+}
+
+// A file as schema 1 wrote it: this build's file without the elbow covariance columns, version 1.
+void downgrade_to_schema_1(const fs::path& file) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+  for (int i = 0; i < 9; ++i) {
+    const std::string sql = "ALTER TABLE arm_states DROP COLUMN ce" + std::to_string(i);
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  }
+  ASSERT_EQ(sqlite3_exec(db, "PRAGMA user_version=1", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+}
+
+TEST(StoreDatabase, migrates_a_schema_1_file_and_keeps_its_states) {
+  TempDir dir;
+  const auto file = dir.path / "s.db";
+  record_one(file, 100);
+  downgrade_to_schema_1(file);
+  {
+    // Read-only (a watcher) reads it as it is: the elbow covariance it never had reads as 0.
+    Database old(file, OpenOptions::watcher());
+    const auto key = old.list_sessions().at(0).key;
+    const auto arm = old.arm_states(old.track(key, "live")->id);
+    ASSERT_EQ(arm.size(), 100u);
+    EXPECT_EQ(arm[5].p_wrist_W, arm_state(5).p_wrist_W);
+    EXPECT_EQ(arm[5].cov_elbow_W, (std::array<double, 9>{}));
+  }
+  Database db(file);
+  sqlite3_stmt* version = nullptr;
+  sqlite3_prepare_v2(db.handle(), "PRAGMA user_version", -1, &version, nullptr);
+  ASSERT_EQ(sqlite3_step(version), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(version, 0), kSchemaVersion);
+  sqlite3_finalize(version);
+  const auto key = db.list_sessions().at(0).key;
+  std::vector<ArmStateRecord> rows{arm_state(7)};
+  db.add_track(key, "smoothed", "ekf-lm+smooth", "", rows);
+  const auto live = db.arm_states(db.track(key, "live")->id);
+  ASSERT_EQ(live.size(), 100u);
+  EXPECT_EQ(live[99].p_elbow_W, arm_state(99).p_elbow_W);
+  EXPECT_EQ(live[99].cov_elbow_W, (std::array<double, 9>{}));
+  const auto smoothed = db.arm_states(db.track(key, "smoothed")->id);
+  ASSERT_EQ(smoothed.size(), 1u);
+  EXPECT_EQ(smoothed[0].cov_elbow_W, arm_state(7).cov_elbow_W);
 }
 
 TEST(StoreDatabase, refuses_a_text_file_and_leaves_it_unchanged) {

@@ -30,6 +30,9 @@ struct DeterministicOptions {
   double hinge_tolerance_deg = 10.0;  ///< slack on the hinge range before a root is rejected, deg
   double plane_sigma_m = 0.03;        ///< scale of the forearm's distance from the sensor XOZ plane, m
   double smoothness_sigma_m = 0.05;   ///< scale of a root's jump from the predicted wrist, m
+  double orientation_sigma_rad =
+      0.02;                     ///< std of the upper-arm sensor's orientation error (covariances), rad
+  double pixel_sigma_px = 4.0;  ///< std of the band's pixel (covariances), px
 };
 
 /// One solved frame.
@@ -40,6 +43,8 @@ struct DeterministicFix {
   double alpha_rad = 0.0;       ///< elbow flexion in the hinge plane
   int roots = 0;                ///< roots the sphere and ray had (0: previous wrist kept)
   bool within_epsilon = false;  ///< eq. (12) closest-point case
+  Eigen::Matrix3d cov_elbow_W = Eigen::Matrix3d::Zero();  ///< first-order covariance of the elbow, m^2
+  Eigen::Matrix3d cov_wrist_W = Eigen::Matrix3d::Zero();  ///< ... of the wrist (elbow and pixel errors), m^2
 };
 
 /// Stateful per-frame solver (remembers the previous fixes for the smoothness constraint).
@@ -61,6 +66,8 @@ class DeterministicSolver {
   const std::optional<DeterministicFix>& last() const { return last_; }
 
  private:
+  void set_covariances(const CameraModel& camera, const Subject& subject, const Eigen::Quaterniond& q_W_B,
+                       const Ray& ray, DeterministicFix& fix) const;
   double root_cost(const Subject& subject, const Eigen::Quaterniond& q_W_B, const Eigen::Vector3d& p_elbow_W,
                    const Eigen::Vector3d& p_wrist_W, double t) const;
 

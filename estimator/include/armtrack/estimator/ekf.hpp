@@ -125,6 +125,15 @@ bool pixel_model(const CameraModel& camera, const StateVector& x, Eigen::Vector2
 /// Elbow of eq. (16) corrected by the orientation error state: p - u_W + eps x u_W.
 Eigen::Vector3d elbow_estimate(const Subject& subject, const Eigen::Quaterniond& q_W_B, const StateVector& x);
 
+/// Covariance of elbow_estimate(), m^2: J P J^T with J = d elbow / d(p, eps) = [I, -[u_W]x]. When eps
+/// is not estimated (its variance 0) its stationary model in `options` stands in for it: the
+/// sensor's orientation error moves the elbow whether the filter estimates it or not.
+Eigen::Matrix3d elbow_covariance(const Subject& subject, const Eigen::Quaterniond& q_W_B,
+                                 const StateMatrix& P, const EkfOptions& options);
+
+/// [w]x: the matrix of the cross product, skew(w) v = w x v.
+Eigen::Matrix3d skew(const Eigen::Vector3d& w);
+
 /// Upper-arm length residual |p - R L2 x - s| - L1 (m) and its Jacobian w.r.t. the state (eq. 24, in
 /// distance form: better conditioned than the paper's squared form, same root).
 double upper_arm_residual(const Subject& subject, const Eigen::Quaterniond& q_W_B, const StateVector& x,

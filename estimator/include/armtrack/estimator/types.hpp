@@ -74,8 +74,12 @@ struct ArmEstimate {
   Eigen::Vector3d p_shoulder_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_wrist_W = Eigen::Vector3d::Zero();
   Eigen::Matrix3d cov_wrist_W = Eigen::Matrix3d::Zero();  ///< m^2
+  Eigen::Matrix3d cov_elbow_W = Eigen::Matrix3d::Zero();  ///< m^2
   JointAngles angles;
   Mode mode = Mode::kFused;
+  /// The camera ray meets the upper-arm sphere twice and the data do not yet tell which root is the
+  /// arm: the covariances span both roots (show "uncertain", not this pose).
+  bool ambiguous = false;
   bool vision_used = false;       ///< a detection was fused since the previous sample
   bool outlier_rejected = false;  ///< the last detection was gated out
   double constraint_residual_m = 0.0;

@@ -35,13 +35,16 @@ est::CameraModel to_est(const armtrack_msg_CameraCalibration& c);
 armtrack_msg_SubjectModel to_msg(const est::Subject& s);
 armtrack_msg_CameraCalibration to_msg(const est::CameraModel& c, uint32_t camera_id);
 
-/// The ArmState of one estimate. Keys, sequence and times are the caller's (see PatientFusion).
-armtrack_msg_ArmState to_msg(const est::ArmEstimate& e);
+/// The ArmState of one estimate of a track (lag_s: data used beyond its time, 0 for the causal
+/// track). Keys, sequence and times are the caller's (see PatientFusion).
+armtrack_msg_ArmState to_msg(const est::ArmEstimate& e,
+                             armtrack_msg_ArmTrack track = armtrack_msg_TRACK_CAUSAL, double lag_s = 0.0);
 
 /// An ArmState back as an estimate (for evaluation against truth): mode from method and flags.
 est::ArmEstimate to_est(const armtrack_msg_ArmState& s, const TimeBase& base);
 
-/// "fused", "occluded", "inertial", "deterministic" from an ArmState's method and flags.
+/// "fused", "occluded", "inertial", "deterministic" from an ArmState's method and flags; "uncertain"
+/// while its two roots are undecided (ARM_AMBIGUOUS): the pose shown may be the wrong one of two.
 const char* mode_text(const armtrack_msg_ArmState& s);
 
 /// ARM_* flag bits of an estimate's mode and gate results.

@@ -27,8 +27,10 @@ class StoreError : public std::runtime_error {
 
 /// SQLite application_id of an armtrack store ('ARMT').
 constexpr std::int32_t kApplicationId = 0x41524D54;
-/// Schema version (PRAGMA user_version) this build writes and reads.
-constexpr std::int32_t kSchemaVersion = 1;
+/// Schema version (PRAGMA user_version) this build writes and reads. An older file opened for
+/// writing is migrated to it step by step (database.cpp); opened read-only it is read as it is.
+/// 2: arm_states has the elbow covariance (ce0..ce8).
+constexpr std::int32_t kSchemaVersion = 2;
 
 /// The per-user default database: $XDG_DATA_HOME/armtrack/sessions.db, else
 /// ~/.local/share/armtrack/sessions.db. Does not create anything.
@@ -111,6 +113,7 @@ class Database {
  private:
   void check_existing(const OpenOptions& options);
   void prepare_schema(const OpenOptions& options);
+  void migrate(std::int64_t from_version);
   void recover_open_sessions();
 
   std::filesystem::path path_;

@@ -82,6 +82,7 @@ constexpr std::uint32_t kArmOccluded = 2;
 constexpr std::uint32_t kArmInertialOnly = 4;
 constexpr std::uint32_t kArmPlayback = 8;
 constexpr std::uint32_t kArmOutlierRejected = 16;
+constexpr std::uint32_t kArmAmbiguous = 32;  ///< two roots undecided: the covariances span both
 
 /// ArmState + receipt time.
 struct ArmStateRecord {
@@ -101,6 +102,7 @@ struct ArmStateRecord {
   std::int32_t method = 3;  ///< EstimationMethod of the IDL (3 = EKF_LM)
   std::uint32_t flags = 0;  ///< kArm* bits
   double constraint_residual_m = 0.0;
+  std::array<double, 9> cov_elbow_W{};  ///< m^2, row-major (schema 2; 0 in sessions recorded before)
 };
 
 /// NodeHealth + receipt time (stored with the patient's open session, if any).
