@@ -3,10 +3,10 @@
 // 50 patients and 10,000 sessions, replay seeks in a 30-minute session, axe-core on every page.
 // Prints one line per figure with "met" or "MISSED".
 import path from 'node:path';
-import { addUser, browser, run, seriousViolations, signIn, sleep, startFixture, startPortal, tempDir } from '../../tests/node/portal-lib.mjs';
+import { addUser, browser, percentile, run, seriousViolations, signIn, sleep, startFixture, startPortal, tempDir, removeDir } from '../../tests/node/portal-lib.mjs';
 
 const PASSWORD = 'violet tram ladder';
-const pct = (v, p) => { const s = [...v].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.floor(p * s.length))]; };
+const pct = percentile;
 const line = (ok, text) => console.log(`  ${text.padEnd(70)} ${ok ? 'met' : 'MISSED'}`);
 
 const dir = tempDir('bench-portal-browser');
@@ -96,4 +96,5 @@ try {
   pub.stop();
   await b.close();
   await portal.stop();
+  removeDir(dir);
 }

@@ -8,6 +8,7 @@
 //   missing sequence number; 50 patients / 10,000 sessions pages <= 1 s; replay seek <= 300 ms;
 //   axe-core: no serious or critical violation.
 #include <poll.h>
+#include <armtrack/dds/clock.hpp>
 #include <armtrack/live/process.hpp>
 #include <armtrack/portal/server.hpp>
 #include <armtrack/portal/tls.hpp>
@@ -45,12 +46,6 @@ double pct(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
 }
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 std::string grab(const std::string& text, const std::string& pattern) {
   std::smatch m;
   return std::regex_search(text, m, std::regex(pattern)) ? std::string(m[1]) : "";
@@ -200,7 +195,7 @@ void streams_figures(int port, LiveHub& hub, const Signed& who) {
         s.patient = "P" + std::to_string(p);
         s.session = "SES";
         s.seq = seq;
-        s.t_meas_ns = s.t_recv_ns = now_ns();
+        s.t_meas_ns = s.t_recv_ns = dds::now_ns();
         s.flexion_deg = 40;
         hub.on_sample(s);
       }
@@ -279,7 +274,7 @@ int main(int argc, char** argv) {
   AppOptions ao;
   ao.assets = dir;
   App app(*index, store, &hub, ao);
-  const auto t = now_ns();
+  const auto t = dds::now_ns();
   const auto bench =
       index->add_account({0, "bench", Role::kClinician, hash_password(kPassword), false, t, t});
   index->add_account({0, "victim", Role::kClinician, hash_password(kPassword), false, t, t});

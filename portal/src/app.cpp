@@ -1,5 +1,6 @@
 // The gate every request passes: parse, route, sign-in, CSRF and Origin, authorization, handler,
 // security headers. Handlers live in the *_pages.cpp files.
+#include <armtrack/dds/clock.hpp>
 #include <armtrack/portal/crypto.hpp>
 
 #include <cstdio>
@@ -10,12 +11,6 @@ namespace armtrack::portal {
 using namespace detail;
 
 namespace {
-
-std::int64_t system_now() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 // Matches a route pattern against the path's segments, filling {name} parameters.
 bool match(const char* pattern, const std::vector<std::string>& segs,
@@ -113,7 +108,7 @@ Response refuse(Ctx& c, Decision d, const char* action) {
 
 App::App(Index& index, StoreAccess& store, LiveHub* live, AppOptions options)
     : index_(index), store_(store), live_(live), options_(std::move(options)) {
-  if (!options_.clock) options_.clock = system_now;
+  if (!options_.clock) options_.clock = [] { return dds::now_ns(); };
 }
 
 App::~App() = default;

@@ -1,3 +1,4 @@
+#include <armtrack/dds/clock.hpp>
 #include <armtrack/portal/sync.hpp>
 #include <armtrack/store/metrics.hpp>
 #include <armtrack/store/refusion.hpp>
@@ -9,12 +10,6 @@
 namespace armtrack::portal {
 
 namespace {
-
-std::int64_t system_now() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 SessionSummary basic(const store::SessionRow& r) {
   SessionSummary s;
@@ -131,7 +126,7 @@ Syncer::~Syncer() {
 
 SyncResult Syncer::run_now() {
   std::lock_guard pass(pass_m_);
-  return sync_index(index_, store_, options_, system_now());
+  return sync_index(index_, store_, options_, dds::now_ns());
 }
 
 void Syncer::loop() {

@@ -19,6 +19,10 @@ export function tempDir(name) {
   return fs.mkdtempSync(path.join(os.tmpdir(), `armtrack-${name}-`));
 }
 
+export function removeDir(dir) {
+  if (dir) fs.rmSync(dir, { recursive: true, force: true });
+}
+
 /// Runs build/bin/NAME with args (and stdin text); throws with its output when it fails.
 export function run(name, args, input) {
   const r = spawnSync(path.join(BIN, name), args, { input, encoding: 'utf8', timeout: 300000 });
@@ -93,6 +97,12 @@ export async function screenshot(page, name) {
   const file = path.join(OUT, `${name}.png`);
   await page.screenshot({ path: file, fullPage: true });
   return file;
+}
+
+/// The p-quantile (0..1) of a list of numbers, by rank.
+export function percentile(values, p) {
+  const s = [...values].sort((a, b) => a - b);
+  return s[Math.min(s.length - 1, Math.floor(p * s.length))];
 }
 
 export { sleep };

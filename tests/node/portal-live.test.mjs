@@ -6,16 +6,15 @@
 import { after, before, describe, it } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { addUser, browser, run, screenshot, seriousViolations, signIn, sleep, startFixture, startPortal, tempDir } from './portal-lib.mjs';
+import { addUser, browser, percentile, run, screenshot, seriousViolations, signIn, sleep, startFixture, startPortal, tempDir, removeDir } from './portal-lib.mjs';
 
 const PASSWORD = 'violet tram ladder';
 const expected = (seq) => 30 + 0.1 * (seq % 900) + 0.04;  // the fixture publisher's flexion
-let portal, b, page, causal, lagged;
+let dir, portal, b, page, causal, lagged;
 
-const percentile = (v, p) => { const s = [...v].sort((a, c) => a - c); return s[Math.min(s.length - 1, Math.floor(p * s.length))]; };
 
 before(async () => {
-  const dir = tempDir('portal-live');
+  dir = tempDir('portal-live');
   const state = path.join(dir, 'state');
   const db = path.join(dir, 'sessions.db');
   run('armtrack-portal-fixture', ['store', '--db', db, '--patients', 'LIVE1', '--sessions', '1', '--duration', '5']);
@@ -36,6 +35,7 @@ after(async () => {
   lagged?.stop();
   if (b) await b.close();
   if (portal) await portal.stop();
+  removeDir(dir);
 });
 
 describe('the live page in a browser', () => {

@@ -5,12 +5,12 @@
 import { after, before, describe, it } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { addUser, browser, run, screenshot, signIn, sleep, startPortal, tempDir } from './portal-lib.mjs';
+import { addUser, browser, percentile, run, screenshot, signIn, sleep, startPortal, tempDir, removeDir } from './portal-lib.mjs';
 
 const PASSWORD = 'violet tram ladder';
-let portal, b, page;
+let dir, portal, b, page;
 
-const median = (v) => [...v].sort((a, c) => a - c)[Math.floor(v.length / 2)];
+const median = (v) => percentile(v, 0.5);
 
 async function loadMs(url) {
   const times = [];
@@ -23,7 +23,7 @@ async function loadMs(url) {
 }
 
 before(async () => {
-  const dir = tempDir('portal-scale');
+  dir = tempDir('portal-scale');
   const state = path.join(dir, 'state');
   const db = path.join(dir, 'sessions.db');
   run('armtrack-portal-fixture', ['index', '--index', path.join(state, 'index.db'), '--patients', '50', '--sessions', '10000',
@@ -38,6 +38,7 @@ before(async () => {
 after(async () => {
   if (b) await b.close();
   if (portal) await portal.stop();
+  removeDir(dir);
 });
 
 describe('the portal at scale', () => {

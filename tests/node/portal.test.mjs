@@ -4,7 +4,7 @@
 import { after, before, describe, it } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { addUser, browser, run, screenshot, seriousViolations, signIn, sleep, startPortal, tempDir } from './portal-lib.mjs';
+import { addUser, browser, run, screenshot, seriousViolations, signIn, sleep, startPortal, tempDir, removeDir } from './portal-lib.mjs';
 
 const PASSWORD = 'violet tram ladder';
 let dir, state, db, portal, b, page, simSession;
@@ -26,6 +26,7 @@ before(async () => {
 after(async () => {
   if (b) await b.close();
   if (portal) await portal.stop();
+  removeDir(dir);
 });
 
 describe('the portal in a browser', () => {

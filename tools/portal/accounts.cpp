@@ -2,6 +2,7 @@
 // line of the portal's machine (where a new password is typed by the person who will use it).
 #include <termios.h>
 #include <unistd.h>
+#include <armtrack/dds/clock.hpp>
 #include <armtrack/portal/index.hpp>
 #include <armtrack/portal/password.hpp>
 #include <armtrack/qos/profiles.hpp>
@@ -25,12 +26,6 @@ std::filesystem::path default_state_dir() {
 }
 
 namespace {
-
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 std::string read_line_hidden(const char* prompt) {
   std::fprintf(stderr, "%s", prompt);
@@ -110,9 +105,10 @@ int user(const UserArgs& a) {
       }
       const auto pw = new_password(a);
       if (!pw) return 1;
-      Account acc{0, a.name, *parse_role(a.role), hash_password(*pw), false, now_ns(), now_ns()};
+      Account acc{0, a.name, *parse_role(a.role), hash_password(*pw), false, dds::now_ns(), dds::now_ns()};
       index->add_account(acc);
-      index->append_audit({now_ns(), a.name, "", "", "account add (" + a.role + ")", "ok", "command line"});
+      index->append_audit(
+          {dds::now_ns(), a.name, "", "", "account add (" + a.role + ")", "ok", "command line"});
       std::printf("added %s account '%s' to %s\n", a.role.c_str(), a.name.c_str(), index->describe().c_str());
       return 0;
     }
@@ -127,7 +123,7 @@ int user(const UserArgs& a) {
     if (a.action == "passwd") {
       const auto pw = new_password(a);
       if (!pw) return 1;
-      index->set_password(acc->id, hash_password(*pw), now_ns());
+      index->set_password(acc->id, hash_password(*pw), dds::now_ns());
       index->delete_web_sessions_of(acc->id);
       std::printf("password of '%s' changed; its web sessions were ended\n", a.name.c_str());
     } else if (a.action == "disable" || a.action == "enable") {
@@ -135,14 +131,14 @@ int user(const UserArgs& a) {
       if (a.action == "disable") index->delete_web_sessions_of(acc->id);
       std::printf("account '%s' %sd\n", a.name.c_str(), a.action.c_str());
     } else if (a.action == "assign") {
-      index->ensure_patient(a.patient, now_ns());
+      index->ensure_patient(a.patient, dds::now_ns());
       index->assign(acc->id, a.patient);
       std::printf("patient %s assigned to '%s'\n", a.patient.c_str(), a.name.c_str());
     } else {
       index->unassign(acc->id, a.patient);
       std::printf("patient %s no longer assigned to '%s'\n", a.patient.c_str(), a.name.c_str());
     }
-    index->append_audit({now_ns(), a.name, a.patient, "", "account " + a.action, "ok", "command line"});
+    index->append_audit({dds::now_ns(), a.name, a.patient, "", "account " + a.action, "ok", "command line"});
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "armtrack portal user: %s\n", e.what());

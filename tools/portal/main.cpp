@@ -41,9 +41,10 @@ int main(int argc, char** argv) {
                "do not make smoothed re-fusions of finished sessions (figures from the live track)");
   app.add_option("--workers", s.workers, "request worker threads")->check(CLI::Range(1, 64));
   app.add_option("--sync-interval", s.sync_interval, "seconds between syncs of the index from the store");
-  app.add_option("--live-stream-max", s.live_stream_max,
-                 "seconds one live event stream lasts; the page then reconnects at once, is authorized again, "
-                 "and resumes where it was")
+  app.add_option(
+         "--live-stream-max", s.live_stream_max,
+         "seconds one live event stream lasts; the page then reconnects at once, is authorized again, "
+         "and resumes where it was")
       ->check(CLI::Range(1.0, 86400.0));
   app.add_option("--port-file", s.port_file, "write the bound port to this file once listening");
 

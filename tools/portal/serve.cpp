@@ -1,5 +1,6 @@
 // armtrack portal (serve): the HTTPS portal over the recorder's store, the index and the live bus.
 #include <sys/stat.h>
+#include <armtrack/dds/clock.hpp>
 #include <armtrack/live/process.hpp>
 #include <armtrack/live/signals.hpp>
 #include <armtrack/portal/bus.hpp>
@@ -21,12 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 bool has_admin(Index& index) {
   for (const auto& a : index.accounts())
     if (a.role == Role::kAdmin && !a.disabled) return true;
@@ -38,7 +33,7 @@ bool has_admin(Index& index) {
 // assigned to it so that the demo shows something.
 void make_first_admin(Index& index, StoreAccess& store, const fs::path& state) {
   const std::string pw = random_token(18);
-  index.add_account({0, "admin", Role::kAdmin, hash_password(pw), false, now_ns(), now_ns()});
+  index.add_account({0, "admin", Role::kAdmin, hash_password(pw), false, dds::now_ns(), dds::now_ns()});
   const auto file = state / "initial-admin-password";
   {
     std::ofstream o(file, std::ios::trunc);
@@ -51,12 +46,13 @@ void make_first_admin(Index& index, StoreAccess& store, const fs::path& state) {
     store.read([&](const store::Database& db) {
       for (const auto& s : db.list_sessions()) {
         if (s.meta.playback || index.is_assigned(id, s.meta.patient_id)) continue;
-        index.ensure_patient(s.meta.patient_id, now_ns());
+        index.ensure_patient(s.meta.patient_id, dds::now_ns());
         index.assign(id, s.meta.patient_id);
         ++n;
       }
     });
-  index.append_audit({now_ns(), "admin", "", "", "account add (admin, first start)", "ok", "command line"});
+  index.append_audit(
+      {dds::now_ns(), "admin", "", "", "account add (admin, first start)", "ok", "command line"});
   std::printf(
       "armtrack portal: first start: made the admin account 'admin' (%d patient(s) of the store assigned "
       "to it); its password is in %s. Sign in with it, then change it on the Account page.\n",
