@@ -41,6 +41,8 @@ PACKAGES=(
   postgresql             # a real server for the portal's PostgreSQL tests (started by the tests)
   libzstd-dev            # MCAP chunk compression
   liblz4-dev             # MCAP chunk compression (the other codec viewers read)
+  zlib1g-dev             # CRC32 of MCAP records
+  sqlite3                # the npm reference checks read the store's rows with the sqlite3 shell
   clang-14               # libFuzzer targets (-fsanitize=fuzzer)
   libclang-rt-14-dev     # clang's sanitizer and fuzzer runtimes
   libfuzzer-14-dev       # libFuzzer

@@ -11,10 +11,11 @@ std::optional<ExportFormat> parse_export_format(const std::string& name) {
   if (name == "trc") return ExportFormat::kTrc;
   if (name == "mot") return ExportFormat::kMot;
   if (name == "c3d") return ExportFormat::kC3d;
+  if (name == "mcap") return ExportFormat::kMcap;
   return std::nullopt;
 }
 
-SessionData load_session(const Database& db, SessionKey key, const std::string& track) {
+SessionData load_session(const Database& db, SessionKey key, const std::string& track, bool every_stream) {
   SessionData d;
   auto s = db.session(key);
   if (!s) throw StoreError(db.path().string() + ": no session " + std::to_string(key));
@@ -27,6 +28,11 @@ SessionData load_session(const Database& db, SessionKey key, const std::string& 
   } else if (!track.empty()) {
     throw StoreError(db.path().string() + ": session " + std::to_string(key) + " has no track '" + track +
                      "'");
+  }
+  if (every_stream) {
+    d.health = db.health(key);
+    for (const auto& t : db.tracks(key))
+      d.tracks.push_back({t, t.name == d.track ? d.states : db.arm_states(t.id)});
   }
   d.t0_ns = s->meta.t_start_ns;
   auto earlier = [&](std::int64_t t) {
@@ -50,7 +56,16 @@ void export_session(const SessionData& data, ExportFormat format, const fs::path
       return export_mot(data, out);
     case ExportFormat::kC3d:
       return export_c3d(data, out);
+    case ExportFormat::kMcap:
+      return export_mcap(data, out);
   }
+}
+
+SessionData export_session(const Database& db, SessionKey key, ExportFormat format, const fs::path& out,
+                           const std::string& track) {
+  auto data = load_session(db, key, track, format == ExportFormat::kMcap);
+  export_session(data, format, out);
+  return data;
 }
 
 // The interchange folder: t in seconds from t0 (the IDL's epoch ns do not fit a double exactly).

@@ -2,6 +2,7 @@
 
 #include <armtrack/io/session_folder.hpp>
 #include <armtrack/store/export.hpp>
+#include <armtrack/store/mcap.hpp>
 #include <armtrack/store/metrics.hpp>
 #include <armtrack/store/refusion.hpp>
 #include <armtrack/store/report.hpp>
@@ -89,7 +90,7 @@ int cmd_export(Database& db, const Args& a) {
   const auto format = parse_export_format(a.format);
   if (!format) {
     std::fprintf(stderr,
-                 "armtrack sessions export: --format expected folder, csv, trc, mot or c3d, "
+                 "armtrack sessions export: --format expected folder, csv, trc, mot, c3d or mcap, "
                  "got '%s'\n",
                  a.format.c_str());
     return 2;
@@ -99,8 +100,20 @@ int cmd_export(Database& db, const Args& a) {
     return 2;
   }
   const auto s = find(db, a.id);
-  const auto data = load_session(db, s.key, a.track);
-  export_session(data, *format, a.out);
+  const auto data = export_session(db, s.key, *format, a.out, a.track);
+  if (*format == ExportFormat::kMcap) {
+    std::size_t states = 0;
+    std::string names;
+    for (const auto& t : data.tracks)
+      states += t.states.size(), names += (names.empty() ? "" : ", ") + t.row.name;
+    std::printf(
+        "exported session %lld (%zu IMU samples, %zu detections, %zu arm states in %zu track(s): %s, %zu "
+        "node "
+        "health reports) as mcap to %s\n",
+        static_cast<long long>(s.key), data.imu.size(), data.detections.size(), states, data.tracks.size(),
+        names.empty() ? "none" : names.c_str(), data.health.size(), a.out.c_str());
+    return 0;
+  }
   std::printf(
       "exported session %lld (%zu IMU samples, %zu detections, %zu arm states of track '%s') "
       "as %s to %s\n",
@@ -183,9 +196,30 @@ int cmd_refuse(Database& db, const Args& a) {
   return 0;
 }
 
+// An MCAP file exported by armtrack: the session as it was (same rows, same ids).
+int import_mcap_file(const std::filesystem::path& db_path, const Args& a) {
+  if (!a.patient.empty() || !a.pattern.empty())
+    std::fprintf(stderr,
+                 "armtrack sessions import: --patient and --pattern are ignored for an MCAP file (it "
+                 "names its own)\n");
+  OpenOptions o;
+  Database db(db_path, o);
+  const auto r = import_mcap(db, a.id);
+  std::printf(
+      "imported %s as session %lld (patient %s, session %s, %s): %zu IMU samples, %zu detections, %zu arm "
+      "states in %zu track(s), %zu node health reports\n",
+      a.id.c_str(), static_cast<long long>(r.key), r.session.meta.patient_id.c_str(),
+      r.session.meta.session_id.c_str(), to_string(r.session.status), r.imu, r.detections, r.states, r.tracks,
+      r.health);
+  return 0;
+}
+
 // An offline session folder into the store (t = 0 at the session start), so that simulated or
-// externally recorded sessions can be listed, reported and exported like recorded ones.
+// externally recorded sessions can be listed, reported and exported like recorded ones; an MCAP file
+// (not a folder) as it was exported.
 int cmd_import(const std::filesystem::path& db_path, const Args& a) {
+  if (!std::filesystem::is_directory(a.id) && std::filesystem::exists(a.id))
+    return import_mcap_file(db_path, a);
   const auto folder = io::read_session_folder(a.id);
   const std::int64_t t0 = std::chrono::duration_cast<std::chrono::nanoseconds>(
                               std::chrono::system_clock::now().time_since_epoch())

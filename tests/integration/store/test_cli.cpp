@@ -80,7 +80,7 @@ TEST(StoreCli, record_list_export_compare) {
 
   const auto bad = run_command(tool() + " export 1 --format xyz -o x --db " + db, &rc);
   EXPECT_EQ(rc, 2);
-  EXPECT_NE(bad.find("expected folder, csv, trc, mot or c3d"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("expected folder, csv, trc, mot, c3d or mcap"), std::string::npos) << bad;
   const auto missing = run_command(tool() + " info 42 --db " + db, &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(missing.find("no session '42'"), std::string::npos) << missing;
