@@ -34,6 +34,7 @@ constexpr Command kCommands[] = {
     {"monitor", "live view of the bus: rates, deadlines, liveliness, latency"},
     {"sessions", "list, inspect, export, report and delete recorded sessions"},
     {"playback", "replay a recorded session onto the bus"},
+    {"foxglove-bridge", "the live bus of some patients as a Foxglove WebSocket endpoint (loopback)"},
     {"imu-node", "node: IMU source (CAN, candump log, CSV, simulator) -> ImuSample"},
     {"vision-node", "node: camera or video -> wrist-band tracker -> Detection"},
     {"fusion-node", "node: ImuSample + Detection + SessionInfo -> ArmState"},
