@@ -2,7 +2,7 @@
 // Internal: the store's records as the IDL's types (idl/armtrack.idl, field for field in its order),
 // for CdrOut and CdrIn alike (cdr.hpp). What the store does not keep is written as a fixed value and
 // skipped on reading: the patient and session codes of each sample (they are the session's), the
-// elbow covariance (NaN: unknown, not zero), the track's lag (0 causal, NaN otherwise), NodeHealth's
+// track's lag (0 causal, NaN otherwise: the store keeps no lag), NodeHealth's
 // look-alike fields (0), SessionInfo's paused flag and playback clock offset (0).
 #include <cmath>
 #include <limits>
@@ -75,7 +75,7 @@ void visit(IO& io, R& r, const McapContext& c, const ArmStateRecord*) {
   io.i32(r.method);
   io.u32(r.flags);
   io.f64(r.constraint_residual_m);
-  for (int i = 0; i < 9; ++i) io.fixed(kUnknown);  // cov_elbow_W: not stored
+  vec(io, r.cov_elbow_W);
   io.fixed(static_cast<std::int32_t>(c.track));
   io.fixed(c.track == IdlTrack::kCausal ? 0.0 : kUnknown);  // lag_s
 }

@@ -98,7 +98,7 @@ test("an exported session reads in @mcap/core as the store holds it", async (t) 
   const live = channels.find((c) => c.topic === "armtrack/arm_state/live");
   const idl = new TextDecoder().decode(reader.schemasById.get(live.schemaId).data);
   const decode = new MessageReader("armtrack::msg::ArmState", parseIDL(idl));
-  const rows = sql(db, `SELECT cast(t_meas_ns as text) t, cast(t_recv_ns as text) r, seq, wx, wy, wz, ex, ey, ez, vx, c0, c4, c8,
+  const rows = sql(db, `SELECT cast(t_meas_ns as text) t, cast(t_recv_ns as text) r, seq, wx, wy, wz, ex, ey, ez, vx, c0, c4, c8, ce0, ce8,
     flexion_deg, elevation_deg, plane_deg, rotation_deg, method, flags FROM arm_states WHERE track = ${tracks[0].id} ORDER BY t_meas_ns`);
   let i = 0;
   for await (const m of reader.readMessages({ topics: [live.topic] })) {
@@ -119,7 +119,7 @@ test("an exported session reads in @mcap/core as the store holds it", async (t) 
     assert.equal(a.method, r.method);
     assert.equal(a.flags, r.flags);
     assert.equal(a.track, 0, "the live track is TRACK_CAUSAL");
-    assert.ok(Number.isNaN(a.cov_elbow_W[0]), "the elbow covariance the store does not hold is NaN, not 0");
+    near(a.cov_elbow_W[0], r.ce0, "elbow cov 0"); near(a.cov_elbow_W[8], r.ce8, "elbow cov 8");
   }
   assert.equal(i, rows.length);
   // A time window reads only the chunks that hold it (what range requests buy).

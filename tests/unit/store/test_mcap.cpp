@@ -42,7 +42,10 @@ class StoreMcap : public ::testing::Test {
     Database db(file_);
     key_ = db.list_sessions().at(0).key;
     std::vector<ArmStateRecord> smoothed;
-    for (std::uint64_t i = 0; i < kN; i += 2) smoothed.push_back(arm_state(i));
+    for (std::uint64_t i = 0; i < kN; i += 2) {
+      smoothed.push_back(arm_state(i));
+      smoothed.back().cov_elbow_W[4] = 1e-4 * static_cast<double>(i);
+    }
     db.add_track(key_, "smoothed", "ekf-lm+smooth", "--smooth", smoothed);
   }
   static constexpr std::uint64_t kN = 2000;
@@ -59,7 +62,8 @@ bool equal(const ArmStateRecord& a, const ArmStateRecord& b) {
          a.cov_wrist_W == b.cov_wrist_W && a.elbow_flexion_deg == b.elbow_flexion_deg &&
          a.shoulder_elevation_deg == b.shoulder_elevation_deg &&
          a.shoulder_plane_deg == b.shoulder_plane_deg && a.shoulder_rotation_deg == b.shoulder_rotation_deg &&
-         a.method == b.method && a.flags == b.flags && a.constraint_residual_m == b.constraint_residual_m;
+         a.method == b.method && a.flags == b.flags && a.constraint_residual_m == b.constraint_residual_m &&
+         a.cov_elbow_W == b.cov_elbow_W;
 }
 bool equal(const ImuRecord& a, const ImuRecord& b) {
   return a.sensor_id == b.sensor_id && a.sequence_number == b.sequence_number && a.t_meas_ns == b.t_meas_ns &&
