@@ -10,6 +10,7 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstring>
 #include <deque>
 #include <map>
@@ -84,7 +85,8 @@ class Client : public std::enable_shared_from_this<Client> {
   std::deque<std::string> text_;                          // control messages, few
   std::map<std::uint32_t, std::uint32_t> subscriptions_;  // subscription id -> channel id
   bool writing_ = false, open_ = false;
-  std::uint64_t sent_ = 0, dropped_ = 0;
+  std::uint64_t sent_ = 0, dropped_ = 0, dropped_told_ = 0;
+  std::chrono::steady_clock::time_point told_at_{};
 };
 
 struct Server::Impl {
@@ -252,6 +254,18 @@ void Client::kick() {
     if (!text_.empty()) {
       frame_ = std::move(text_.front());
       text_.pop_front();
+      text = true;
+    } else if (dropped_ > dropped_told_ &&
+               std::chrono::steady_clock::now() - told_at_ > std::chrono::seconds(1)) {
+      // Tell the client, at most once a second, that it reads too slowly to get everything.
+      frame_ =
+          Json{{"op", "status"},
+               {"level", 1},
+               {"message", "this connection reads too slowly: " + std::to_string(dropped_ - dropped_told_) +
+                               " older messages dropped (" + std::to_string(dropped_) + " in all)"}}
+              .dump();
+      dropped_told_ = dropped_;
+      told_at_ = std::chrono::steady_clock::now();
       text = true;
     } else if (!data_.empty()) {
       const auto m = std::move(data_.front());
