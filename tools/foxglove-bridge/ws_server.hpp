@@ -31,7 +31,7 @@ struct ServerOptions {
   std::string address = "127.0.0.1";   ///< where to listen (loopback: the protocol has no authentication)
   std::uint16_t port = 8765;           ///< 0 = any free port
   std::size_t queue_per_client = 256;  ///< messages waiting per client; full: the oldest is dropped
-  std::size_t max_clients = 64;        ///< more are refused with a status message
+  std::size_t max_clients = 64;        ///< connections beyond it are closed at once
   std::string name = "armtrack";       ///< serverInfo.name
 };
 
