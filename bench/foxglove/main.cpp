@@ -5,7 +5,7 @@
 //  (1) one client: the time added between the bridge's DDS receipt (the messageData timestamp) and
 //      the client's receipt, p50/p99 (target p99 <= 2 ms), and DDS write -> client for reference;
 //  (2) N clients (20): the bridge's CPU (utime + stime from /proc over the run; target <= 10 % of
-//      a core), and the same latency.
+//      a core), and the same latency (for reference: it includes N client threads on the same cores).
 // Exits 1 when a target is missed. Both ends read CLOCK_REALTIME on the same host.
 #include <armtrack/dds/clock.hpp>
 #include <armtrack/live/health.hpp>
@@ -232,12 +232,16 @@ int main(int argc, char** argv) {
   bool ok = true;
   for (int n : {1, clients}) {
     const auto r = run_phase(exe, n, seconds);
-    const bool lat_ok = r.added_p99_ms <= kTargetP99Ms, cpu_ok = n == 1 || r.cpu <= kTargetCpu;
+    // The latency target is the single client's; with N clients it is shown beside it.
+    const bool lat_ok = n != 1 || r.added_p99_ms <= kTargetP99Ms, cpu_ok = n == 1 || r.cpu <= kTargetCpu;
     ok = ok && lat_ok && cpu_ok;
     std::printf("%2d client(s), ArmState + ImuSample at 100 Hz, %.0f s: received %llu of %llu\n", n, seconds,
                 static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.published));
-    std::printf("  DDS receipt -> client receipt p50 %.3f ms p99 %.3f ms   target p99 <= %.1f ms   %s\n",
-                r.added_p50_ms, r.added_p99_ms, kTargetP99Ms, lat_ok ? "met" : "MISSED");
+    std::printf("  DDS receipt -> client receipt p50 %.3f ms p99 %.3f ms%s\n", r.added_p50_ms, r.added_p99_ms,
+                n != 1 ? ""
+                       : (std::string("   target p99 <= ") + std::to_string(kTargetP99Ms).substr(0, 3) +
+                          " ms   " + (lat_ok ? "met" : "MISSED"))
+                             .c_str());
     std::printf("  DDS write -> client receipt p99 %.3f ms (reference)\n", r.e2e_p99_ms);
     std::printf("  bridge CPU %.1f %% of a core%s\n", 100 * r.cpu,
                 n == 1 ? "" : (std::string("   target <= 10 %   ") + (cpu_ok ? "met" : "MISSED")).c_str());
