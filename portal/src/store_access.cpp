@@ -79,16 +79,17 @@ fs::path StoreAccess::export_file(store::SessionKey key, const std::string& trac
   std::lock_guard lock(export_m_);
   if (fs::exists(file)) return file;
   const auto tmp = cache_ / (name + ".part" + std::to_string(std::random_device{}()));
-  store::SessionData data;
-  read([&](const store::Database& db) { data = store::load_session(db, key, track); });
   std::error_code ec;
+  // The store's own export call, as `armtrack sessions export` makes it (it loads what the format
+  // needs: every stream for MCAP).
   if (*parsed == store::ExportFormat::kFolder) {
     const auto dir = tmp.string() + ".d";
-    store::export_session(data, *parsed, dir);
+    store::SessionData data;
+    read([&](const store::Database& db) { data = store::export_session(db, key, *parsed, dir, track); });
     write_tar(dir, data.session.meta.patient_id + "-" + data.session.meta.session_id, tmp);
     fs::remove_all(dir, ec);
   } else {
-    store::export_session(data, *parsed, tmp);
+    read([&](const store::Database& db) { store::export_session(db, key, *parsed, tmp, track); });
   }
   fs::rename(tmp, file, ec);
   if (ec) throw store::StoreError("cannot move the export into " + file.string() + ": " + ec.message());
