@@ -4,6 +4,8 @@
 import { after, before, describe, it } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
+import { McapIndexedReader } from '@mcap/core';
+import { loadDecompressHandlers } from '@mcap/support';
 import { addUser, browser, run, screenshot, seriousViolations, signIn, sleep, startPortal, tempDir, removeDir } from './portal-lib.mjs';
 
 const PASSWORD = 'violet tram ladder';
@@ -145,6 +147,30 @@ describe('the portal in a browser', () => {
       assert.equal(r.bytes, 16, href);
       assert.match(r.range, /^bytes 0-15\/\d+$/);
     }
+  });
+
+  it('serves the MCAP so that a viewer reads it by range requests, as Lichtblick opens a URL', async () => {
+    const href = await page.$$eval('ul.downloads a', (as) => as.map((a) => a.getAttribute('href')).find((h) => h.endsWith('/mcap')));
+    assert.ok(href, 'an MCAP download once the store exports MCAP');
+    const url = `${portal.url}${href}`;
+    const size = Number((await page.request.head(url)).headers()['content-length']);
+    let reads = 0;
+    const readable = {
+      size: async () => BigInt(size),
+      read: async (offset, length) => {
+        reads++;
+        const r = await page.request.get(url, { headers: { Range: `bytes=${offset}-${offset + length - 1n}` } });
+        assert.equal(r.status(), 206);
+        return new Uint8Array(await r.body());
+      },
+    };
+    const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers: await loadDecompressHandlers() });
+    const topics = [...reader.channelsById.values()].map((c) => c.topic);
+    assert.ok(topics.includes('armtrack/imu'), topics.join(' '));
+    let states = 0;
+    for await (const m of reader.readMessages({ topics: ['armtrack/arm_state/smoothed'] })) states += m.data.byteLength > 0;
+    assert.ok(states > 1000, `${states} smoothed arm states`);
+    console.log(`# mcap: ${size} bytes read in ${reads} range requests, ${states} smoothed arm states`);
   });
 
   it('shows the account page and signs out', async () => {
