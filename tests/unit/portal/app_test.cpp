@@ -209,7 +209,8 @@ TEST(App, another_patients_url_answers_exactly_like_a_missing_one) {
     EXPECT_EQ(r->status, 404);
     EXPECT_EQ(r->body, missing.body);
   }
-  EXPECT_EQ(c.get("/patients").body.find(">P2<"), std::string::npos);  // not in the list (a token may hold "P2")
+  EXPECT_EQ(c.get("/patients").body.find(">P2<"),
+            std::string::npos);  // not in the list (a token may hold "P2")
 }
 
 TEST(App, admins_see_no_patient_data_unless_assigned) {
