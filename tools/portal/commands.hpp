@@ -30,7 +30,7 @@ struct ServeArgs {
   int workers = 4;
   double sync_interval = 5.0;
   double live_stream_max = 3600;  ///< s an event stream lasts before the browser reconnects (re-authorized)
-  std::string port_file;  ///< write the bound port here (tests use --port 0)
+  std::string port_file;          ///< write the bound port here (tests use --port 0)
 };
 
 int serve(const ServeArgs& args);
