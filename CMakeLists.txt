@@ -14,12 +14,16 @@ endif()
 option(ARMTRACK_WERROR "Treat warnings as errors" OFF)
 option(ARMTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ARMTRACK_UNIT_TESTS_ONLY "Build only the libraries and unit tests (used by the sanitizer build)" OFF)
+option(ARMTRACK_FUZZ "Build only the libFuzzer targets of tests/fuzz and the libraries they need (clang)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 include(cmake/ArmtrackWarnings.cmake)
+if(ARMTRACK_FUZZ)
+  include(cmake/ArmtrackFuzz.cmake)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -44,7 +48,11 @@ add_subdirectory(estimator)  # armtrack_estimator: the fusion math (Eigen + Cere
 
 # Folders added by the areas that grow on the foundation (vision, imu, store, ...): each one with a
 # CMakeLists.txt is built, in a fixed order so that libraries come before their users.
-foreach(dir io vision imu store live net link portal)
+set(ARMTRACK_LIBRARY_DIRS io vision imu store live net link portal)
+if(ARMTRACK_FUZZ)
+  set(ARMTRACK_LIBRARY_DIRS io imu store live)  # what the fuzz targets read with
+endif()
+foreach(dir ${ARMTRACK_LIBRARY_DIRS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
@@ -62,6 +70,10 @@ macro(armtrack_add_children parent)
   endforeach()
 endmacro()
 
+if(ARMTRACK_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 if(NOT ARMTRACK_UNIT_TESTS_ONLY)
   armtrack_add_children(nodes)
   armtrack_add_children(tools)

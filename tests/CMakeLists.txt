@@ -39,6 +39,7 @@ macro(armtrack_add_test_dirs parent)
 endmacro()
 
 armtrack_add_test_dirs(unit)
+add_subdirectory(fuzz)  # the fuzz harnesses replaying their seeds and regressions
 if(NOT ARMTRACK_UNIT_TESTS_ONLY)
   armtrack_add_test_dirs(integration)
 endif()

@@ -49,6 +49,16 @@ bool parse_payload(std::string_view s, size_t col, CanFrame& f, size_t max_len, 
   return true;
 }
 
+// One whole line (with its '\n', NUL bytes included), however long; false at the end of the file.
+bool read_line(std::FILE* file, std::string& line) {
+  line.clear();
+  for (int c = getc_unlocked(file); c != EOF; c = getc_unlocked(file)) {
+    line.push_back(static_cast<char>(c));
+    if (c == '\n') break;
+  }
+  return !line.empty();
+}
+
 }  // namespace
 
 std::optional<CanFrame> parse_candump_line(std::string_view line, std::string* error,
@@ -68,7 +78,9 @@ std::optional<CanFrame> parse_candump_line(std::string_view line, std::string* e
   {
     double t = 0;
     auto [ptr, ec] = std::from_chars(line.data() + 1, line.data() + close, t);
-    if (ec != std::errc() || ptr != line.data() + close || !std::isfinite(t)) {
+    // Seconds since the Unix epoch: negative or past the year 5000 is no candump stamp (and would not
+    // format back).
+    if (ec != std::errc() || ptr != line.data() + close || !(t >= 0.0 && t < 1e11)) {
       set_error(error, 1,
                 "expected a timestamp 'SECONDS.MICROSECONDS', got '" +
                     std::string(line.substr(1, close - 1)) + "'");
@@ -83,6 +95,16 @@ std::optional<CanFrame> parse_candump_line(std::string_view line, std::string* e
   if (if_end == std::string_view::npos || if_end == p) {
     set_error(error, p, "expected an interface name and a frame 'ID#DATA'");
     return std::nullopt;
+  }
+  // Linux interface names: 1-15 printable characters (IFNAMSIZ), no '/'.
+  for (size_t i = p; i < if_end; ++i) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    if (c <= ' ' || c >= 127 || c == '/' || i - p >= 15) {
+      set_error(error, i,
+                "expected an interface name of 1-15 printable characters, got '" +
+                    std::string(line.substr(p, std::min<size_t>(if_end - p, 20))) + "'");
+      return std::nullopt;
+    }
   }
   if (interface_name) *interface_name = std::string(line.substr(p, if_end - p));
   p = if_end;
@@ -194,14 +216,14 @@ CandumpSource::~CandumpSource() {
 }
 
 ReadStatus CandumpSource::read(CanFrame& out, std::chrono::milliseconds timeout) {
-  char buf[512];
   while (true) {
-    if (!file_ || !std::fgets(buf, sizeof buf, file_)) {
+    const long line_start = file_ ? std::ftell(file_) : -1;
+    if (!file_ || !read_line(file_, line_)) {
       health_.connected = false;
       return ReadStatus::kEnd;
     }
     ++line_no_;
-    std::string_view line(buf);
+    std::string_view line(line_);
     if (!line.empty() && line.back() == '\n') line.remove_suffix(1);
     if (line.empty()) continue;
     std::string why;
@@ -225,7 +247,7 @@ ReadStatus CandumpSource::read(CanFrame& out, std::chrono::milliseconds timeout)
       if (due > now + timeout) {
         // Not due within this call: keep the frame for the next one by rewinding one line.
         std::this_thread::sleep_for(timeout);
-        std::fseek(file_, -static_cast<long>(std::strlen(buf)), SEEK_CUR);
+        std::fseek(file_, line_start, SEEK_SET);
         --line_no_;
         return ReadStatus::kTimeout;
       }

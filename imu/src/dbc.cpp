@@ -242,7 +242,11 @@ int64_t physical_to_raw(const DbcSignal& s, double value, bool* clamped) {
   }
   const double c = std::isnan(r) ? 0.0 : std::clamp(r, lo, hi);
   if (clamped) *clamped = c != r;
-  if (c >= 9.2e18) return static_cast<int64_t>(static_cast<uint64_t>(c));
+  // 2^63 and 2^64 (the doubles nearest INT64_MAX and UINT64_MAX) do not convert: the top raw values
+  // are set as integers. An unsigned raw above INT64_MAX is returned as its bit pattern.
+  if (s.is_signed && c >= 0x1p63) return INT64_MAX;
+  if (!s.is_signed && c >= 0x1p64) return static_cast<int64_t>(UINT64_MAX);
+  if (!s.is_signed && c >= 0x1p63) return static_cast<int64_t>(static_cast<uint64_t>(c));
   return static_cast<int64_t>(c);
 }
 

@@ -18,14 +18,17 @@ std::string where(const std::string& src, size_t line, size_t col) {
 std::string slurp(const std::string& path) {
   // gzread reads plain files unchanged, so one path serves both.
   gzFile f = gzopen(path.c_str(), "rb");
-  if (!f) throw TableError(path + ":0:0: expected a readable CSV file, got an open error");
+  if (!f) throw TableError(path + ":1:1: expected a readable CSV file, got an open error");
   std::string data;
   char buf[1 << 16];
   int n = 0;
   while ((n = gzread(f, buf, sizeof buf)) > 0) data.append(buf, static_cast<size_t>(n));
   const bool bad = n < 0;
   gzclose(f);
-  if (bad) throw TableError(path + ":0:0: expected gzip or plain text, got a corrupt file");
+  // Where it broke: the line the good part of the stream ended in.
+  if (bad)
+    throw TableError(where(path, static_cast<size_t>(std::count(data.begin(), data.end(), '\n')) + 1, 1) +
+                     ": expected gzip or plain text, got a corrupt gzip stream");
   return data;
 }
 

@@ -43,9 +43,18 @@ class YamlFile {
       // OpenCV writes parse errors as "...(LINE): message"; keep the line when it is there.
       const auto [line, msg] = parse_error(e.what());
       throw format_error(file_, line, 1, "an OpenCV FileStorage YAML file", msg);
+    } catch (const std::exception& e) {
+      // OpenCV 4.6's parser lets a few standard exceptions out (std::length_error on some
+      // malformed input): still a bad file, not a crash.
+      throw format_error(file_, 1, 1, "an OpenCV FileStorage YAML file", e.what());
     }
     if (!fs_.isOpened())
       throw format_error(file_, 1, 1, "an OpenCV FileStorage YAML file", "unparsable text");
+    // Keys are looked up in the top-level map: a list or a bare value there has none (and
+    // FileNode::operator[] would throw on it).
+    if (!fs_.root().isMap())
+      throw format_error(file_, 1, 1, "an OpenCV FileStorage YAML file of 'key: value' lines",
+                         describe(fs_.root()));
   }
 
   /// Line and column (1-based) of "key:" at the start of a line, or the end of the file when absent.
@@ -99,10 +108,21 @@ class YamlFile {
     const cv::FileNode n = node(key, expected);
     cv::Mat m;
     if (n.isMap()) {
+      // Look at the declared size first: OpenCV allocates rows x cols before reading the data.
+      const cv::FileNode nr = n["rows"], nc = n["cols"];
+      if (!nr.isInt() || !nc.isInt() || static_cast<int>(nr) <= 0 || static_cast<int>(nc) <= 0 ||
+          static_cast<long long>(static_cast<int>(nr)) * static_cast<int>(nc) !=
+              static_cast<long long>(rows) * cols)
+        fail(key, expected,
+             nr.isInt() && nc.isInt()
+                 ? std::to_string(static_cast<int>(nr)) + "x" + std::to_string(static_cast<int>(nc))
+                 : "a map without integer 'rows' and 'cols'");
       try {
         n >> m;
       } catch (const cv::Exception& e) {
         fail(key, expected, e.err);
+      } catch (const std::exception& e) {
+        fail(key, expected, e.what());
       }
     } else if (n.isSeq()) {
       std::vector<double> v;

@@ -58,6 +58,14 @@ bool PatientFusion::on_session(const armtrack_msg_SessionInfo& info) {
     tracker_.reset();
     return true;
   }
+  if (const std::string why = session_problem(info); !why.empty()) {
+    ++sessions_refused_;
+    last_refusal_ = "session " + id + " refused: " + why;
+    if ((sessions_refused_ & (sessions_refused_ - 1)) == 0)  // 1st, 2nd, 4th, ...: a flood stays readable
+      std::fprintf(stderr, "fusion: patient %s: %s (%llu so far)\n", patient_.c_str(), last_refusal_.c_str(),
+                   static_cast<unsigned long long>(sessions_refused_));
+    return false;
+  }
   if (session_ && id == session_->session_id) {
     // Same session, updated (e.g. playback paused/resumed): keep the tracker.
     session_ = info;
@@ -181,6 +189,7 @@ std::vector<armtrack_msg_NodeHealth> PatientFusion::health(const std::string& no
                            : imu_missing ? "IMU missing: no arm state"
                                          : "ok";
   if (imu_gate_.counts().total() > 0) imu_status += "; rejected: " + imu_gate_.counts().summary();
+  if (sessions_refused_ > 0) imu_status += "; " + last_refusal_;
   std::string det_status = !open_now        ? "waiting for a session"
                            : vision_missing ? "vision missing: inertial only"
                                             : "ok";

@@ -47,8 +47,11 @@ std::string RejectCounts::summary() const {
 }
 
 Reject InputGate::check_time(int64_t t_ns, int64_t now_ns) {
-  if (static_cast<double>(now_ns - t_ns) > options_.max_age_s * 1e9) return Reject::kTooOld;
-  if (static_cast<double>(t_ns - now_ns) > options_.max_future_s * 1e9) return Reject::kFromFuture;
+  // In doubles: a sample's time may be anything (INT64_MIN from a rogue writer), and the integer
+  // difference would overflow. Rounding to ~256 ns at today's epoch does not matter here.
+  const double age_ns = static_cast<double>(now_ns) - static_cast<double>(t_ns);
+  if (age_ns > options_.max_age_s * 1e9) return Reject::kTooOld;
+  if (-age_ns > options_.max_future_s * 1e9) return Reject::kFromFuture;
   if (t_ns <= last_t_ns_) return Reject::kOutOfOrder;
   return Reject::kNone;
 }

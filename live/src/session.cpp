@@ -3,7 +3,9 @@
 #include <armtrack/qos/profiles.hpp>
 #include <armtrack/version.hpp>
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <random>
@@ -75,6 +77,70 @@ armtrack_msg_SessionInfo closed(const armtrack_msg_SessionInfo& open, int64_t t_
   s.state = armtrack_msg_SESSION_CLOSED;
   s.t_end_ns = t_end_ns;
   return s;
+}
+
+namespace {
+bool finite3(const armtrack_msg_Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+template <size_t N>
+bool finite_all(const double (&a)[N]) {
+  for (double x : a)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+std::string number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+std::string subject_problem(const armtrack_msg_SubjectModel& m) {
+  if (!(m.upper_arm_length_m > 0 && m.upper_arm_length_m < 2))
+    return "upper arm length " + number(m.upper_arm_length_m) + " m is not in (0, 2) m";
+  if (!(m.forearm_length_m > 0 && m.forearm_length_m < 2))
+    return "forearm length " + number(m.forearm_length_m) + " m is not in (0, 2) m";
+  if (!finite3(m.p_shoulder_W)) return "the shoulder position is not finite";
+  if (!finite3(m.forward_W) || std::hypot(m.forward_W.x, m.forward_W.y) < 1e-3)
+    return "the facing direction is not a finite vector with a horizontal part";
+  return "";
+}
+
+std::string camera_problem(const armtrack_msg_CameraCalibration& c) {
+  if (c.image_width == 0 || c.image_height == 0 || c.image_width > 16384 || c.image_height > 16384)
+    return "camera image " + std::to_string(c.image_width) + "x" + std::to_string(c.image_height) +
+           " is not 1..16384 px a side";
+  if (!finite_all(c.camera_matrix) || !finite_all(c.distortion) || !finite_all(c.R_cw) || !finite_all(c.t_cw))
+    return "the camera calibration has a non-finite number";
+  const double* K = c.camera_matrix;
+  if (!(K[0] > 0 && K[4] > 0) || K[3] != 0 || K[6] != 0 || K[7] != 0 || std::abs(K[8] - 1) > 1e-9)
+    return "the camera matrix is not [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0";
+  const double* R = c.R_cw;
+  double orth = 0;  // |R R^T - I|, row-major
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double d = R[3 * i] * R[3 * j] + R[3 * i + 1] * R[3 * j + 1] + R[3 * i + 2] * R[3 * j + 2];
+      orth = std::max(orth, std::abs(d - (i == j ? 1.0 : 0.0)));
+    }
+  const double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
+                     R[2] * (R[3] * R[7] - R[4] * R[6]);
+  if (orth > 1e-3 || det < 0) return "the camera rotation R_cw is not a rotation matrix";
+  return "";
+}
+}  // namespace
+
+std::string session_problem(const armtrack_msg_SessionInfo& s) {
+  // Sample times are compared with the start in integer nanoseconds: keep it far from overflow
+  // (2^62 ns is the year 2116).
+  if (!(s.t_start_ns > 0 && s.t_start_ns < (int64_t{1} << 62)))
+    return "start time " + std::to_string(s.t_start_ns) + " ns is not a time since 1970";
+  if (s.playback &&
+      !(s.playback_clock_offset_ns > -(int64_t{1} << 62) && s.playback_clock_offset_ns < (int64_t{1} << 62)))
+    return "playback clock offset " + std::to_string(s.playback_clock_offset_ns) + " ns is out of range";
+  if (s.playback && !(std::isfinite(s.playback_rate) && s.playback_rate >= 0))
+    return "playback rate " + number(s.playback_rate) + " is not a finite rate >= 0";
+  if (auto p = subject_problem(s.subject); !p.empty()) return p;
+  return camera_problem(s.camera);
 }
 
 std::string format_utc(int64_t t_ns) {

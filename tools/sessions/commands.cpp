@@ -2,6 +2,7 @@
 
 #include <armtrack/io/session_folder.hpp>
 #include <armtrack/store/export.hpp>
+#include <armtrack/store/import.hpp>
 #include <armtrack/store/metrics.hpp>
 #include <armtrack/store/refusion.hpp>
 #include <armtrack/store/report.hpp>
@@ -183,62 +184,15 @@ int cmd_refuse(Database& db, const Args& a) {
   return 0;
 }
 
-// An offline session folder into the store (t = 0 at the session start), so that simulated or
-// externally recorded sessions can be listed, reported and exported like recorded ones.
+// An offline session folder into the store (store::import_session_folder).
 int cmd_import(const std::filesystem::path& db_path, const Args& a) {
-  const auto folder = io::read_session_folder(a.id);
-  const std::int64_t t0 = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                              std::chrono::system_clock::now().time_since_epoch())
-                              .count();
-  auto ns = [&](double t) { return t0 + static_cast<std::int64_t>(std::llround(t * 1e9)); };
-  SessionMeta m;
-  m.patient_id = a.patient.empty() ? "imported" : a.patient;
-  m.session_id =
-      std::filesystem::path(a.id).lexically_normal().filename().string() + "-" + std::to_string(t0 / 1000000);
-  m.t_start_ns = t0;
-  m.subject = folder.subject;
-  m.camera = folder.camera;
-  m.software_version = kVersion;
-  m.pattern = a.pattern;
-  WriterOptions wo;
-  wo.overflow = OverflowPolicy::kBlock;
-  SessionWriter w(db_path, wo);
-  const auto key = w.open_session(m);
-  std::uint64_t seq = 0;
-  for (const auto& r : folder.imu) {
-    ImuRecord x;
-    x.sequence_number = seq++;
-    x.t_meas_ns = x.t_recv_ns = ns(r.t);
-    x.q_W_B = {r.q_W_B.w(), r.q_W_B.x(), r.q_W_B.y(), r.q_W_B.z()};
-    x.f_B = {r.f_B.x(), r.f_B.y(), r.f_B.z()};
-    x.omega_B = {r.omega_B.x(), r.omega_B.y(), r.omega_B.z()};
-    x.has_magnetometer = r.m_B.has_value();
-    if (r.m_B) x.m_B = {r.m_B->x(), r.m_B->y(), r.m_B->z()};
-    x.flags = 7;
-    w.append(key, x);
-  }
-  seq = 0;
-  for (const auto& r : folder.detections) {
-    DetectionRecord d;
-    d.frame_number = seq++;
-    d.t_exposure_ns = d.t_recv_ns = ns(r.t);
-    d.state = r.uv_px ? DetectionState::kOk : DetectionState::kOccluded;
-    if (r.uv_px) d.u_px = r.uv_px->x(), d.v_px = r.uv_px->y(), d.confidence = 1.0;
-    w.append(key, d);
-  }
-  std::size_t states = 0;
-  if (std::filesystem::exists(std::filesystem::path(a.id) / "states.csv")) {
-    for (const auto& e : io::read_states_csv(std::filesystem::path(a.id) / "states.csv")) {
-      w.append(key, from_estimate(e, t0));
-      ++states;
-    }
-  }
-  const std::int64_t t_end = folder.imu.empty() ? t0 : ns(folder.imu.back().t);
-  w.close_session(key, t_end);
-  w.flush();
-  if (!w.error().empty()) throw StoreError(w.error());
+  ImportOptions o;
+  if (!a.patient.empty()) o.patient_id = a.patient;
+  o.pattern = a.pattern;
+  o.software_version = kVersion;
+  const auto r = import_session_folder(db_path, a.id, o);
   std::printf("imported %s as session %lld: %zu IMU samples, %zu detections, %zu arm states\n", a.id.c_str(),
-              static_cast<long long>(key), folder.imu.size(), folder.detections.size(), states);
+              static_cast<long long>(r.key), r.imu, r.detections, r.states);
   return 0;
 }
 

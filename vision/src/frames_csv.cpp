@@ -1,8 +1,10 @@
 #include <armtrack/vision/frames_csv.hpp>
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <string_view>
 
@@ -16,12 +18,16 @@ std::vector<double> parse_row(const std::filesystem::path& file, int line_no, st
   std::vector<double> cells;
   std::size_t pos = 0;
   for (std::size_t c = 0; c < n; ++c) {
+    if (pos > line.size())
+      throw VisionError(file.string() + ":" + std::to_string(line_no) + ":" +
+                        std::to_string(line.size() + 1) + ": expected " + std::to_string(n) +
+                        " columns, got " + std::to_string(c));
     const std::size_t end = std::min(line.find(',', pos), line.size());
     std::string_view cell = line.substr(pos, end - pos);
     while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ')) cell.remove_suffix(1);
     double x = 0.0;
     const auto r = std::from_chars(cell.data(), cell.data() + cell.size(), x);
-    if (pos > line.size() || cell.empty() || r.ec != std::errc() || r.ptr != cell.data() + cell.size()) {
+    if (cell.empty() || r.ec != std::errc() || r.ptr != cell.data() + cell.size() || !std::isfinite(x)) {
       throw VisionError(file.string() + ":" + std::to_string(line_no) + ":" + std::to_string(pos + 1) +
                         ": expected a number in column " + std::to_string(c + 1) + ", got '" +
                         std::string(cell) + "'");
@@ -30,6 +36,21 @@ std::vector<double> parse_row(const std::filesystem::path& file, int line_no, st
     pos = end + 1;
   }
   return cells;
+}
+
+// A frame number: a whole number in [0, INT_MAX] (a cast of anything else is undefined).
+int frame_number(const std::filesystem::path& file, int line_no, double x) {
+  if (!(x >= 0.0 && x <= static_cast<double>(std::numeric_limits<int>::max()) && x == std::floor(x)))
+    throw VisionError(file.string() + ":" + std::to_string(line_no) +
+                      ":1: expected a frame number (a whole number >= 0), got " + std::to_string(x));
+  return static_cast<int>(x);
+}
+
+/// Shortest text that reads back as the same double.
+std::string exact(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
 }
 
 template <typename Row, typename Make>
@@ -67,7 +88,7 @@ std::vector<FrameTime> read_frames_csv(const std::filesystem::path& file) {
                         std::to_string(c[1]) + " after " + std::to_string(last_t));
     }
     last_t = c[1];
-    return FrameTime{static_cast<int>(c[0]), c[1]};
+    return FrameTime{frame_number(file, line_no, c[0]), c[1]};
   });
 }
 
@@ -75,13 +96,14 @@ void write_frames_csv(const std::filesystem::path& file, const std::vector<Frame
   std::FILE* f = std::fopen(file.string().c_str(), "w");
   if (!f) throw VisionError(file.string() + ": cannot open for writing");
   std::fprintf(f, "frame,t\n");
-  for (const auto& r : rows) std::fprintf(f, "%d,%.6f\n", r.frame, r.t);
+  // Times and points as exact as read (a rounded time could tie two frames, which the reader refuses).
+  for (const auto& r : rows) std::fprintf(f, "%d,%s\n", r.frame, exact(r.t).c_str());
   std::fclose(f);
 }
 
 std::vector<ColourSample> read_colour_samples_csv(const std::filesystem::path& file) {
-  return read_csv<ColourSample>(file, "frame,x,y", 3, [](const std::vector<double>& c, int) {
-    return ColourSample{static_cast<int>(c[0]), cv::Point2d(c[1], c[2])};
+  return read_csv<ColourSample>(file, "frame,x,y", 3, [&](const std::vector<double>& c, int line_no) {
+    return ColourSample{frame_number(file, line_no, c[0]), cv::Point2d(c[1], c[2])};
   });
 }
 
@@ -89,7 +111,8 @@ void write_colour_samples_csv(const std::filesystem::path& file, const std::vect
   std::FILE* f = std::fopen(file.string().c_str(), "w");
   if (!f) throw VisionError(file.string() + ": cannot open for writing");
   std::fprintf(f, "frame,x,y\n");
-  for (const auto& r : rows) std::fprintf(f, "%d,%.2f,%.2f\n", r.frame, r.p_px.x, r.p_px.y);
+  for (const auto& r : rows)
+    std::fprintf(f, "%d,%s,%s\n", r.frame, exact(r.p_px.x).c_str(), exact(r.p_px.y).c_str());
   std::fclose(f);
 }
 

@@ -55,6 +55,7 @@ class PatientFusion {
   PatientFusion(std::string patient_id, FusionOptions options);
 
   /// A SessionInfo sample of the patient. Returns true when the session changed (opened/closed).
+  /// An open session that session_problem() finds unusable is refused (counted, said in NodeHealth).
   bool on_session(const armtrack_msg_SessionInfo& info);
   /// The SessionInfo instance of `session_id` lost its writer (the opener left): the session ends.
   bool on_session_gone(const std::string& session_id);
@@ -79,6 +80,7 @@ class PatientFusion {
   const RejectCounts& imu_rejects() const { return imu_gate_.counts(); }
   const RejectCounts& detection_rejects() const { return det_gate_.counts(); }
   uint64_t arm_states() const { return arm_out_.samples; }
+  uint64_t sessions_refused() const { return sessions_refused_; }
 
  private:
   void open(const armtrack_msg_SessionInfo& info);
@@ -99,6 +101,8 @@ class PatientFusion {
   uint64_t no_session_dropped_ = 0;
   uint64_t inertial_only_states_ = 0;
   uint64_t reacquisitions_ = 0;
+  uint64_t sessions_refused_ = 0;
+  std::string last_refusal_;  // "session ID refused: why" (the latest)
 };
 
 }  // namespace armtrack::live

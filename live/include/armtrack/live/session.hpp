@@ -33,9 +33,19 @@ armtrack_msg_SessionInfo closed(const armtrack_msg_SessionInfo& open, int64_t t_
 
 /// Time on the session's clock: the wall clock, or for a playback session the recorded time the
 /// player is at (recorded = wall + offset). Checks of age and latency use this.
+/// Saturates instead of overflowing when the offset is garbage (session_problem() refuses those).
 inline int64_t session_clock_ns(const armtrack_msg_SessionInfo& s, int64_t wall_ns) {
-  return s.playback ? wall_ns + s.playback_clock_offset_ns : wall_ns;
+  if (!s.playback) return wall_ns;
+  int64_t t = 0;
+  if (__builtin_add_overflow(wall_ns, s.playback_clock_offset_ns, &t))
+    return s.playback_clock_offset_ns > 0 ? INT64_MAX : INT64_MIN;
+  return t;
 }
+
+/// What makes a received SessionInfo unusable, in plain words ("forearm length nan m is not in
+/// (0, 2) m"), or "" when it can be used: a start time, subject and camera the estimator can work
+/// with. Any participant may publish into a partition: nothing is trusted before this check.
+std::string session_problem(const armtrack_msg_SessionInfo& s);
 
 /// "UTC ISO 8601" text of a time, for people: 2026-12-12 22:30:00.123Z.
 std::string format_utc(int64_t t_ns);

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz, clang-14, ASan + UBSan) into build-fuzz/ and runs each
+# for a bounded time from its seed corpus and its regressions. CI runs it as its fuzz stage.
+#   tools/fuzz.sh [--seconds S] [--jobs J] [--targets "dbc candump ..."] [--build-only]
+#     --seconds S  time per target (default 20)
+#     --jobs J     targets run side by side (default: the number of cores)
+#     --runs N     stop each target after N executions instead (the long run: --runs 1000000)
+# Each target's growing corpus stays in build-fuzz/corpus/NAME (the committed seeds are never
+# changed); an input that crashes a target is kept in build-fuzz/crashes/NAME/ and the run fails:
+# fix the bug, then add the input to tests/fuzz/regressions/NAME/ (ctest replays it for ever after).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=20
+runs=-1
+jobs=$(nproc)
+targets=""
+build_only=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --seconds) seconds=$2; shift 2 ;;
+    --jobs) jobs=$2; shift 2 ;;
+    --runs) runs=$2; shift 2 ;;
+    --targets) targets=$2; shift 2 ;;
+    --build-only) build_only=1; shift ;;
+    *) echo "tools/fuzz.sh: unknown option '$1' (see the comment at the top of the script)" >&2; exit 2 ;;
+  esac
+done
+BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
+launcher=()
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+t0=$(date +%s)
+cmake -S . -B "$BUILD_DIR" -DARMTRACK_FUZZ=ON -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_C_COMPILER=clang-14 \
+  -DCMAKE_CXX_COMPILER=clang++-14 "${launcher[@]}" >/dev/null
+cmake --build "$BUILD_DIR" -j"$(nproc)" >"$BUILD_DIR/build.log" 2>&1 || { tail -50 "$BUILD_DIR/build.log"; exit 1; }
+echo "fuzz: targets built in $(( $(date +%s) - t0 )) s"
+[ "$build_only" = 1 ] && exit 0
+if [ -z "$targets" ]; then
+  targets=$(cd tests/fuzz/corpus && ls)
+fi
+mkdir -p "$BUILD_DIR/logs"
+run_one() {
+  local name=$1 corpus="$BUILD_DIR/corpus/$1" crashes="$BUILD_DIR/crashes/$1/"
+  mkdir -p "$corpus" "$crashes"
+  local inputs=("$corpus" "tests/fuzz/corpus/$name")
+  [ -d "tests/fuzz/regressions/$name" ] && inputs+=("tests/fuzz/regressions/$name")
+  ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    "$BUILD_DIR/bin/armtrack-fuzz-$name" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 \
+    -max_len=4096 -print_final_stats=1 -artifact_prefix="$crashes" "${inputs[@]}" \
+    >"$BUILD_DIR/logs/$name.log" 2>&1 || true
+}
+export -f run_one
+export BUILD_DIR seconds runs
+echo "$targets" | tr ' ' '\n' | grep -v '^$' | xargs -P "$jobs" -I{} bash -c 'run_one {}'
+failed=0
+printf "%-20s %10s %9s %8s %8s\n" target executions exec/s corpus crashes
+for name in $targets; do
+  log="$BUILD_DIR/logs/$name.log"
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+  rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+  corpus=$(find "$BUILD_DIR/corpus/$name" -type f | wc -l)
+  crashes=$(find "$BUILD_DIR/crashes/$name" -type f | wc -l)
+  printf "%-20s %10s %9s %8s %8s\n" "$name" "${execs:-0}" "${rate:-0}" "$corpus" "$crashes"
+  if [ "$crashes" -gt 0 ] || [ -z "$execs" ] || [ "$execs" = 0 ]; then
+    failed=1
+    echo "fuzz: $name failed; its log: $log" >&2
+    grep -m5 -E 'ERROR|fuzz check failed|runtime error' "$log" >&2 || tail -20 "$log" >&2
+  fi
+done
+echo "fuzz: done in $(( $(date +%s) - t0 )) s"
+exit $failed
