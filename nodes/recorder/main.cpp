@@ -193,11 +193,20 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     Recorder rec(a, writer);
     auto last_report = std::chrono::steady_clock::now();
+    bool failing = false;
     while (!live::stop_requested()) {
       rec.poll();
-      if (!writer.error().empty()) {
-        std::fprintf(stderr, "armtrack-recorder: %s\n", writer.error().c_str());
-        return 1;
+      // A full disk or an unwritable file is not the end: the writer retries, and says when it works.
+      if (const std::string error = writer.error(); !error.empty() != failing) {
+        failing = !failing;
+        if (failing)
+          std::fprintf(stderr, "armtrack-recorder: %s\n", error.c_str());
+        else
+          std::fprintf(stderr,
+                       "armtrack-recorder: the store can be written again; recording goes on (%llu samples "
+                       "dropped so far)\n",
+                       static_cast<unsigned long long>(writer.stats().dropped));
+        std::fflush(stderr);
       }
       if (std::chrono::steady_clock::now() - last_report > std::chrono::seconds(10)) {
         const auto st = writer.stats();

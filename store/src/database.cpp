@@ -25,6 +25,8 @@ const char* to_string(SessionStatus status) {
       return "complete";
     case SessionStatus::kInterrupted:
       return "interrupted";
+    case SessionStatus::kIncomplete:
+      return "incomplete";
   }
   return "?";
 }
@@ -164,12 +166,36 @@ void Database::prepare_schema(const OpenOptions& options) {
   // checkpoints (the only fsyncs with synchronous=NORMAL) come every ~16 MiB of WAL, not every 4 MiB.
   detail::exec(db_, "PRAGMA cache_size=-65536");
   detail::exec(db_, "PRAGMA wal_autocheckpoint=4000");
-  if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) return;
+  if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) {
+    if (detail::query_int(db_, "PRAGMA user_version") == 1) migrate_1_to_2();
+    return;
+  }
   detail::Transaction tx(db_);
   detail::exec(db_, detail::kSchemaSql);
   detail::exec(db_, ("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str());
   detail::exec(db_, ("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   tx.commit();
+}
+
+// Version 2 adds the session status 'incomplete' (samples lost while recording). Only the sessions
+// table's CHECK constraint changes, and it only gets wider: SQLite's documented procedure for that
+// edits the stored CREATE TABLE text (sqlite.org/lang_altertable.html, "otheralter"), no copy.
+void Database::migrate_1_to_2() {
+  detail::Transaction tx(db_);
+  const std::int64_t schema = detail::query_int(db_, "PRAGMA schema_version");
+  detail::exec(db_, "PRAGMA writable_schema=ON");
+  detail::exec(db_, R"sql(UPDATE sqlite_master SET sql = replace(sql,
+      'CHECK (status IN (''open'', ''complete'', ''interrupted''))',
+      'CHECK (status IN (''open'', ''complete'', ''interrupted'', ''incomplete''))')
+    WHERE type = 'table' AND name = 'sessions')sql");
+  detail::exec(db_, ("PRAGMA schema_version=" + std::to_string(schema + 1)).c_str());
+  detail::exec(db_, "PRAGMA writable_schema=OFF");
+  detail::exec(db_, "PRAGMA user_version=2");
+  tx.commit();
+  Statement s(db_, "PRAGMA integrity_check");
+  const std::string check = s.step() ? s.text(0) : "no answer";
+  if (check != "ok")
+    throw StoreError(path_.string() + ": migration to schema 2 left it inconsistent: " + check);
 }
 
 // A session still 'open' with no recorder alive was cut off by a crash (kill -9, power loss): its

@@ -169,7 +169,9 @@ std::string report_html(const SessionData& d, const SessionMetrics& m, const Dat
        f("%.0f s", q.duration_s) + " &middot; recording " +
        (d.session.status == SessionStatus::kComplete      ? "complete"
         : d.session.status == SessionStatus::kInterrupted ? "<span class=\"warn\">interrupted</span>"
-                                                          : "still open") +
+        : d.session.status == SessionStatus::kIncomplete
+            ? "<span class=\"warn\">incomplete (samples were lost while recording)</span>"
+            : "still open") +
        "</p>\n";
   if (d.states.empty()) h += "<p class=\"warn\">This session has no arm positions to analyse.</p>\n";
   h += "<h2>At a glance</h2>\n<div class=\"cards\">\n";

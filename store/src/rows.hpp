@@ -30,7 +30,7 @@ inline constexpr const char* kSessionColumns =
 SessionRow read_session(const Statement& s);
 /// Inserts the session with row id `key`, or (same patient and session id) re-opens and updates it.
 void upsert_session(sqlite3* db, SessionKey key, const SessionMeta& meta);
-/// Marks a session complete with its end time.
-void close_session(sqlite3* db, SessionKey key, std::int64_t t_end_ns);
+/// Marks a session complete (or incomplete, when samples were lost) with its end time.
+void close_session(sqlite3* db, SessionKey key, std::int64_t t_end_ns, bool samples_lost = false);
 
 }  // namespace armtrack::store::detail

@@ -9,7 +9,7 @@ CREATE TABLE sessions (
   session_id TEXT NOT NULL,
   t_start_ns INTEGER NOT NULL,
   t_end_ns INTEGER NOT NULL DEFAULT 0,
-  status TEXT NOT NULL CHECK (status IN ('open', 'complete', 'interrupted')),
+  status TEXT NOT NULL CHECK (status IN ('open', 'complete', 'interrupted', 'incomplete')),
   pattern TEXT NOT NULL DEFAULT '',
   software_version TEXT NOT NULL DEFAULT '',
   recorder_version TEXT NOT NULL DEFAULT '',

@@ -1,5 +1,7 @@
 #include <armtrack/store/session_writer.hpp>
 
+#include <cstdio>
+
 #include "rows.hpp"
 #include "schema.hpp"
 
@@ -127,18 +129,17 @@ template <class R>
 bool SessionWriter::push(SessionKey key, R&& r) {
   std::unique_lock lk(mutex_);
   auto it = sessions_.find(key);
-  if (!error_.empty() || it == sessions_.end() || !it->second.open) {
+  if (it == sessions_.end() || !it->second.open) {
     ++stats_.dropped;
     return false;
   }
   if (pending_samples_ >= options_.queue_capacity) {
-    if (options_.overflow == OverflowPolicy::kDropNewest) {
+    // kBlock waits for room, but not on a store that cannot be written (it may stay so).
+    if (options_.overflow == OverflowPolicy::kBlock)
+      space_.wait(lk, [&] { return pending_samples_ < options_.queue_capacity || !error_.empty(); });
+    if (pending_samples_ >= options_.queue_capacity) {
       ++stats_.dropped;
-      return false;
-    }
-    space_.wait(lk, [&] { return pending_samples_ < options_.queue_capacity || !error_.empty(); });
-    if (!error_.empty()) {
-      ++stats_.dropped;
+      it->second.lost = true;
       return false;
     }
   }
@@ -222,25 +223,33 @@ void SessionWriter::run() {
     const auto t_oldest = first_pending_;
     const std::size_t samples = pending_samples_;
     pending_samples_ = 0;
-    const bool failed = !error_.empty();
     tracks_.clear();
-    for (const auto& [key, live] : sessions_) tracks_[key] = live.track;
+    lost_.clear();
+    for (const auto& [key, live] : sessions_) tracks_[key] = live.track, lost_[key] = live.lost;
     space_.notify_all();
     lk.unlock();
 
     const auto t0 = Clock::now();
     std::string failure;
     try {
-      if (!failed) write_batch(batch);
+      write_batch(batch);
     } catch (const std::exception& e) {
       failure = e.what();
     }
     const auto t1 = Clock::now();
 
     lk.lock();
+    if (!failure.empty()) {
+      retry_later(batch, samples, t_oldest, failure, lk);
+      if (stop_ && pending_.empty()) return;
+      continue;
+    }
     items_done_ += batch.size();
-    if (!failure.empty() && error_.empty()) error_ = failure;
-    if (failure.empty() && error_.empty()) {
+    if (!error_.empty()) {
+      std::fprintf(stderr, "store: %s can be written again: recording goes on\n", path_.c_str());
+      error_.clear();
+    }
+    {
       stats_.committed += samples;
       ++stats_.commits;
       const double d = ms_since(t0, t1);
@@ -248,13 +257,40 @@ void SessionWriter::run() {
       stats_.max_commit_duration_ms = std::max(stats_.max_commit_duration_ms, d);
       stats_.mean_commit_duration_ms = total_commit_ms_ / static_cast<double>(stats_.commits);
       stats_.max_commit_latency_ms = std::max(stats_.max_commit_latency_ms, ms_since(t_oldest, t1));
-    } else {
-      stats_.lost_in_failed_commits += samples;
     }
     batch.clear();
     space_.notify_all();
     if (stop_ && pending_.empty()) return;
   }
+}
+
+// A failed batch goes back to the front of the queue (its order kept) and is tried again after
+// retry_interval, unless the writer is stopping: then it is lost, counted, and its sessions marked.
+void SessionWriter::retry_later(std::vector<Item>& batch, std::size_t samples, Clock::time_point t_oldest,
+                                const std::string& failure, std::unique_lock<std::mutex>& lk) {
+  ++stats_.failed_commits;
+  const bool first = error_.empty();
+  error_ = "cannot write the sessions into " + path_.string() + " (" + failure +
+           "). Samples wait in memory (" + std::to_string(options_.queue_capacity) +
+           " at most) and are written when it works again; beyond that they are dropped and the session is "
+           "marked incomplete";
+  if (first) std::fprintf(stderr, "store: %s\n", error_.c_str());
+  if (stop_) {
+    items_done_ += batch.size();
+    stats_.lost_in_failed_commits += samples;
+    for (const auto& item : batch)
+      if (auto it = sessions_.find(item.key); it != sessions_.end()) it->second.lost = true;
+    batch.clear();
+    space_.notify_all();
+    return;
+  }
+  pending_.insert(pending_.begin(), std::make_move_iterator(batch.begin()),
+                  std::make_move_iterator(batch.end()));
+  pending_samples_ += samples;
+  first_pending_ = t_oldest;
+  batch.clear();
+  space_.notify_all();  // flush() and kBlock producers see the error
+  wake_.wait_for(lk, options_.retry_interval, [&] { return stop_; });
 }
 
 // One transaction for the whole batch: every sample of it is on disk, or none (SQLite's atomic
@@ -297,7 +333,7 @@ void SessionWriter::write_batch(std::vector<Item>& batch) {
         u.bind(1, it->second).bind(2, key);
         u.run();
       }
-      detail::close_session(db, key, c->t_end_ns);
+      detail::close_session(db, key, c->t_end_ns, lost_[key]);
     }
   }
   detail::Statement u(db, "UPDATE sessions SET t_last_sample_ns = max(t_last_sample_ns, ?) WHERE id = ?");

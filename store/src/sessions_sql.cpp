@@ -36,6 +36,7 @@ void parse_camera_params(const std::string& text, est::CameraModel& c) {
 SessionStatus parse_status(const std::string& s) {
   if (s == "complete") return SessionStatus::kComplete;
   if (s == "interrupted") return SessionStatus::kInterrupted;
+  if (s == "incomplete") return SessionStatus::kIncomplete;
   return SessionStatus::kOpen;
 }
 
@@ -104,9 +105,9 @@ void upsert_session(sqlite3* db, SessionKey key, const SessionMeta& m) {
   s.run();
 }
 
-void close_session(sqlite3* db, SessionKey key, std::int64_t t_end_ns) {
-  Statement s(db, "UPDATE sessions SET status = 'complete', t_end_ns = ? WHERE id = ?");
-  s.bind(1, t_end_ns).bind(2, key);
+void close_session(sqlite3* db, SessionKey key, std::int64_t t_end_ns, bool samples_lost) {
+  Statement s(db, "UPDATE sessions SET status = ?, t_end_ns = ? WHERE id = ?");
+  s.bind(1, std::string(samples_lost ? "incomplete" : "complete")).bind(2, t_end_ns).bind(3, key);
   s.run();
 }
 

@@ -51,7 +51,9 @@ TEST(StoreDiskErrors, full_disk_is_a_clear_error_and_database_stays_consistent) 
     w.flush();
     error = w.error();
     committed = w.stats().committed;
-    EXPECT_FALSE(w.append(key, imu(999999)));  // the failed state refuses further samples
+    // A failing store still takes samples into its queue, to write them when there is room again
+    // (this one never gets room: they are lost when the writer stops, and counted).
+    EXPECT_TRUE(w.append(key, imu(999999)));
   }
   std::printf("error: %s\ncommitted before the disk filled: %llu samples\n", error.c_str(),
               static_cast<unsigned long long>(committed));

@@ -125,5 +125,56 @@ TEST(StoreWriter, many_sessions_interleaved_stay_apart) {
   for (std::size_t p = 0; p < 5; ++p) EXPECT_EQ(db.imu(s[p].key).size(), 20 * (p + 1));
 }
 
+TEST(StoreWriter, a_session_that_lost_samples_closes_incomplete) {
+  TempDir dir;
+  const auto file = dir.path / "s.db";
+  WriterOptions o;
+  o.queue_capacity = 10;
+  o.commit_interval = std::chrono::milliseconds(10000);  // nothing is written before flush()
+  std::uint64_t taken = 0;
+  {
+    SessionWriter w(file, o);
+    const auto full = w.open_session(meta("P1", "lossy"));
+    const auto whole = w.open_session(meta("P2", "whole"));
+    for (std::uint64_t i = 0; i < 30; ++i) taken += w.append(full, imu(i)) ? 1 : 0;
+    w.flush();
+    w.append(whole, imu(0));
+    w.close_session(full, kT0 + 30 * kImuPeriod);
+    w.close_session(whole, kT0 + kImuPeriod);
+    EXPECT_EQ(w.stats().dropped, 30u - taken);
+  }
+  EXPECT_EQ(taken, 10u);
+  Database db(file);
+  const auto s = db.list_sessions();
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0].meta.patient_id == "P1" ? s[0].status : s[1].status, SessionStatus::kIncomplete);
+  EXPECT_EQ(s[0].meta.patient_id == "P2" ? s[0].status : s[1].status, SessionStatus::kComplete);
+}
+
+TEST(StoreDatabase, a_version_1_store_is_migrated_to_version_2) {
+  TempDir dir;
+  const auto file = dir.path / "s.db";
+  {
+    SessionWriter w(file);
+    const auto key = w.open_session(meta("P1", "old"));
+    w.append(key, imu(0));
+    w.close_session(key, kT0 + kImuPeriod);
+  }
+  {
+    // Turn it back into what version 1 wrote: the narrower CHECK and user_version 1.
+    Database db(file);
+    db.exec("PRAGMA writable_schema=ON");
+    db.exec(
+        "UPDATE sqlite_master SET sql = replace(sql, ', ''incomplete''))', '))') WHERE name = 'sessions'");
+    db.exec("PRAGMA user_version=1");
+  }
+  Database db(file);
+  EXPECT_EQ(db.list_sessions().size(), 1u);
+  db.exec("UPDATE sessions SET status = 'incomplete'");  // refused by version 1's CHECK
+  EXPECT_EQ(db.list_sessions()[0].status, SessionStatus::kIncomplete);
+  Database again(file);  // schema 2 now: opens as it is
+  EXPECT_EQ(again.list_sessions()[0].status, SessionStatus::kIncomplete);
+}
+
 }  // namespace
 }  // namespace armtrack::store

@@ -28,7 +28,7 @@ class StoreError : public std::runtime_error {
 /// SQLite application_id of an armtrack store ('ARMT').
 constexpr std::int32_t kApplicationId = 0x41524D54;
 /// Schema version (PRAGMA user_version) this build writes and reads.
-constexpr std::int32_t kSchemaVersion = 1;
+constexpr std::int32_t kSchemaVersion = 2;
 
 /// The per-user default database: $XDG_DATA_HOME/armtrack/sessions.db, else
 /// ~/.local/share/armtrack/sessions.db. Does not create anything.
@@ -110,6 +110,7 @@ class Database {
 
  private:
   void check_existing(const OpenOptions& options);
+  void migrate_1_to_2();
   void prepare_schema(const OpenOptions& options);
   void recover_open_sessions();
 

@@ -15,7 +15,9 @@ using Vec3 = std::array<double, 3>;
 /// Row id of a session in one database (what `armtrack sessions info ID` takes as ID).
 using SessionKey = std::int64_t;
 
-enum class SessionStatus { kOpen, kComplete, kInterrupted };
+/// kIncomplete: the session ended, but samples were lost while recording (disk full or unwritable
+/// longer than the queue could hold, or the queue full).
+enum class SessionStatus { kOpen, kComplete, kInterrupted, kIncomplete };
 const char* to_string(SessionStatus status);
 
 /// A session's description, from SessionInfo (plus what the store knows).

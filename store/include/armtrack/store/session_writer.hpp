@@ -8,8 +8,11 @@
 // the DDS callback is never blocked), kBlock makes append() wait for the writer (for offline imports
 // and benchmarks). Session open/close events are never dropped.
 //
-// A failed commit (full disk, I/O error) rolls back that batch, leaves the database consistent and
-// puts the writer in the failed state: error() says what happened, append() returns false.
+// A failed commit (full disk, read-only file, I/O error) rolls back that batch and leaves the
+// database as it was: error() says what happened in plain words, the batch goes back to the front of
+// the queue and is tried again every retry_interval. Samples keep queueing meanwhile; once the queue
+// is full they are dropped (counted), and a session that lost any sample is closed 'incomplete'
+// instead of 'complete'. When a commit works again, error() is empty and recording goes on.
 #include <armtrack/store/database.hpp>
 
 #include <chrono>
@@ -29,13 +32,15 @@ struct WriterOptions {
   OverflowPolicy overflow = OverflowPolicy::kDropNewest;  ///< what a full queue does
   OpenOptions open;                                       ///< how the file is opened
   std::chrono::milliseconds checkpoint_interval{1000};    ///< WAL -> database file copy, off the commit path
+  std::chrono::milliseconds retry_interval{500};          ///< after a failed commit, wait this long to retry
 };
 
 struct WriterStats {
   std::uint64_t enqueued = 0;                ///< samples accepted into the queue
   std::uint64_t committed = 0;               ///< samples on disk
-  std::uint64_t dropped = 0;                 ///< refused: queue full, unknown session, or failed state
-  std::uint64_t lost_in_failed_commits = 0;  ///< accepted, then rolled back by a failed commit
+  std::uint64_t dropped = 0;                 ///< refused: queue full, or unknown / closed session
+  std::uint64_t lost_in_failed_commits = 0;  ///< accepted, then still unwritable when the writer stopped
+  std::uint64_t failed_commits = 0;          ///< commits that failed (and were retried)
   std::uint64_t commits = 0;
   std::size_t queue_high_water = 0;     ///< most samples ever waiting
   double max_commit_latency_ms = 0.0;   ///< oldest sample's enqueue -> its commit done
@@ -70,7 +75,8 @@ class SessionWriter {
   /// Blocks until everything appended so far is committed (or failed).
   void flush();
   WriterStats stats() const;
-  /// Empty while healthy; else what went wrong (file, SQLite message, what to do).
+  /// Empty while healthy; else what goes wrong right now (file, SQLite message, what happens to the
+  /// samples). Clears itself when a retried commit works.
   std::string error() const;
   const std::filesystem::path& path() const { return path_; }
   int recovered_sessions() const { return recovered_; }
@@ -92,6 +98,7 @@ class SessionWriter {
   struct Live {
     std::int64_t track = 0;
     bool open = true;
+    bool lost = false;  // a sample of it was dropped: it closes 'incomplete'
   };
 
   template <class R>
@@ -99,6 +106,9 @@ class SessionWriter {
   void run();
   void run_checkpoints();
   void write_batch(std::vector<Item>& batch);
+  void retry_later(std::vector<Item>& batch, std::size_t samples,
+                   std::chrono::steady_clock::time_point t_oldest, const std::string& failure,
+                   std::unique_lock<std::mutex>& lk);
 
   std::filesystem::path path_;
   WriterOptions options_;
@@ -115,6 +125,7 @@ class SessionWriter {
   std::map<std::pair<std::string, std::string>, SessionKey> by_name_;
   std::map<SessionKey, Live> sessions_;
   std::map<SessionKey, std::int64_t> tracks_;  // writer thread's copy: session -> live track
+  std::map<SessionKey, bool> lost_;            // writer thread's copy: session -> samples lost
   SessionKey next_key_ = 1;
   std::int64_t next_track_ = 1;
   std::uint64_t items_pushed_ = 0, items_done_ = 0;
