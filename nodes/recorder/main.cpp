@@ -2,7 +2,13 @@
 // Records every armtrack topic of one patient partition (or all patients') into the session store.
 // A session opens with its SessionInfo (transient-local: a late recorder still gets it), closes
 // with SESSION_CLOSED or when its writers leave; samples of unknown sessions are counted, not stored.
+// Any participant may publish into a partition: IMU samples and detections pass the fusion node's
+// input gate first (live::InputGate, without its age limit: late and backfilled samples are kept),
+// and those it refuses (not finite, another sensor than SessionInfo's, out of order, from the
+// future) are not stored but counted, by reason, in the recorder's log.
 #include <armtrack/dds/clock.hpp>
+#include <armtrack/live/input_gate.hpp>
+#include <armtrack/live/session.hpp>
 #include <armtrack/live/signals.hpp>
 #include <armtrack/qos/topics.hpp>
 #include <armtrack/store/session_writer.hpp>
@@ -97,6 +103,14 @@ class Recorder {
     take_health();
   }
   std::uint64_t unknown() const { return unknown_; }
+  /// What the input gates refused, over all sessions ("not finite 3, wrong sensor 2"), "" when none.
+  std::string refused() const {
+    live::RejectCounts all;
+    for (const auto& [key, g] : gates_)
+      for (const auto* gate : {&g.imu, &g.det})
+        for (size_t r = 0; r < all.by_reason.size(); ++r) all.by_reason[r] += gate->counts().by_reason[r];
+    return all.summary();
+  }
 
  private:
   void take_sessions() {
@@ -107,6 +121,7 @@ class Recorder {
         if (!gone && s.data.state == armtrack_msg_SESSION_OPEN) {
           const auto key = writer_.open_session(recorder::to_meta(s.data));
           open_by_patient_[s.data.patient_id] = key;
+          if (!gates_.count(key)) gates_.emplace(key, Gates{s.data});
           std::printf("recording session %s of patient %s (key %lld)\n", s.data.session_id, s.data.patient_id,
                       static_cast<long long>(key));
         } else if (auto key = writer_.find_open(s.data.patient_id, s.data.session_id)) {
@@ -129,11 +144,41 @@ class Recorder {
       for (const auto& s : got) {
         if (!s.info.valid_data) continue;
         auto key = writer_.find_open(s.data.patient_id, s.data.session_id);
-        if (!key || !writer_.append(*key, recorder::to_record(s.data, t_recv))) ++unknown_;
+        if (!key) {
+          ++unknown_;
+          continue;
+        }
+        if (!admit(*key, s.data, t_recv)) continue;  // refused by the gate, counted there
+        writer_.append(*key, recorder::to_record(s.data, t_recv));  // a full queue: counted as dropped
       }
       got.clear();
     }
   }
+
+  // The gates of one session: its IMU stream (SessionInfo's sensor) and its detections.
+  struct Gates {
+    explicit Gates(const armtrack_msg_SessionInfo& info) : session(info), imu(options()), det(options()) {}
+    static live::GateOptions options() {
+      live::GateOptions o;
+      o.max_age_s = 1e9;     // no age limit: a recorder behind, or a backfill, still stores them
+      o.max_future_s = 5.0;  // clocks of two machines may differ a little
+      return o;
+    }
+    armtrack_msg_SessionInfo session;
+    live::InputGate imu, det;
+  };
+  bool admit(store::SessionKey key, const armtrack_msg_ImuSample& s, std::int64_t t_recv) {
+    auto it = gates_.find(key);
+    if (it == gates_.end()) return true;
+    Gates& g = it->second;
+    return g.imu.check(s, live::session_clock_ns(g.session, t_recv), g.session.imu_sensor_id) == live::Reject::kNone;
+  }
+  bool admit(store::SessionKey key, const armtrack_msg_Detection& d, std::int64_t t_recv) {
+    auto it = gates_.find(key);
+    if (it == gates_.end()) return true;
+    return it->second.det.check(d, live::session_clock_ns(it->second.session, t_recv)) == live::Reject::kNone;
+  }
+  bool admit(store::SessionKey, const armtrack_msg_ArmState&, std::int64_t) { return true; }
 
   void take_health() {
     std::vector<dds::Sample<armtrack_msg_NodeHealth>> got;
@@ -166,6 +211,7 @@ class Recorder {
   std::vector<dds::Sample<armtrack_msg_ArmState>> arm_;
   std::map<std::string, store::SessionKey> open_by_patient_;
   std::uint64_t unknown_ = 0;
+  std::map<store::SessionKey, Gates> gates_;
 };
 
 }  // namespace
@@ -210,11 +256,13 @@ int main(int argc, char** argv) {
       }
       if (std::chrono::steady_clock::now() - last_report > std::chrono::seconds(10)) {
         const auto st = writer.stats();
+        const std::string refused = rec.refused();
         std::printf(
-            "committed %llu samples, dropped %llu, not in an open session %llu, commit "
+            "committed %llu samples, dropped %llu, not in an open session %llu, refused %s, commit "
             "latency max %.1f ms\n",
             static_cast<unsigned long long>(st.committed), static_cast<unsigned long long>(st.dropped),
-            static_cast<unsigned long long>(rec.unknown()), st.max_commit_latency_ms);
+            static_cast<unsigned long long>(rec.unknown()), refused.empty() ? "none" : refused.c_str(),
+            st.max_commit_latency_ms);
         std::fflush(stdout);
         last_report = std::chrono::steady_clock::now();
       }
@@ -222,8 +270,10 @@ int main(int argc, char** argv) {
     }
     writer.flush();
     const auto st = writer.stats();
-    std::printf("stopped: committed %llu samples, dropped %llu\n",
-                static_cast<unsigned long long>(st.committed), static_cast<unsigned long long>(st.dropped));
+    const std::string refused = rec.refused();
+    std::printf("stopped: committed %llu samples, dropped %llu, refused %s\n",
+                static_cast<unsigned long long>(st.committed), static_cast<unsigned long long>(st.dropped),
+                refused.empty() ? "none" : refused.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "armtrack-recorder: %s\n", e.what());
     return 1;

@@ -44,6 +44,13 @@ std::string refusal(const fs::path& file, const std::string& why) {
   return "refusing to use " + file.string() + ": " + why + "; the file was left unchanged";
 }
 
+std::string damaged(const fs::path& file, const std::string& found) {
+  return "the session store " + file.string() + " is damaged (SQLite's check found: " + found +
+         "). Nothing was changed; recording into it is refused. 'armtrack sessions list --db " + file.string() +
+         "' shows what can still be read and 'armtrack sessions export ID --db " + file.string() +
+         "' recovers the readable samples of a session";
+}
+
 // The first 16 bytes of every SQLite 3 database file (sqlite.org/fileformat.html, 1.3).
 constexpr char kSqliteMagic[] = "SQLite format 3";
 
@@ -128,7 +135,7 @@ void Database::check_existing(const OpenOptions& options) {
     version = detail::query_int(db_, "PRAGMA user_version");
     tables = detail::query_int(db_, "SELECT count(*) FROM sqlite_master");
   } catch (const StoreError& e) {
-    throw StoreError(refusal(path_, std::string("corrupt or unreadable SQLite file (") + e.what() + ")"));
+    throw DamagedStoreError(damaged(path_, e.what()));
   }
   if (app == 0 && tables == 0) return;  // an empty SQLite file: nothing to lose, initialised below
   if (app != kApplicationId) {
@@ -150,7 +157,7 @@ void Database::check_existing(const OpenOptions& options) {
   } catch (const StoreError& e) {
     report = e.what();
   }
-  if (report != "ok") throw StoreError(refusal(path_, "the database is corrupt: " + report));
+  if (report != "ok") throw DamagedStoreError(damaged(path_, report));
 }
 
 void Database::prepare_schema(const OpenOptions& options) {

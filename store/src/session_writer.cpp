@@ -1,4 +1,6 @@
 #include <armtrack/store/session_writer.hpp>
+#include <sys/statvfs.h>
+#include <unistd.h>
 
 #include <cstdio>
 
@@ -26,6 +28,17 @@ Database open_locked(const std::filesystem::path& file, const WriterOptions& opt
   open.caller_holds_recorder_lock = true;
   open.read_only = false;
   return Database(file, open);
+}
+
+// What the filesystem says about a failed write, in plain words ("" when it says nothing): SQLite
+// reports only "disk I/O error" for a read-only remount, for instance.
+std::string diagnose(const std::filesystem::path& file) {
+  struct statvfs st {};
+  if (::statvfs(file.parent_path().empty() ? "." : file.parent_path().c_str(), &st) != 0) return "";
+  if (st.f_flag & ST_RDONLY) return "; its filesystem is mounted read-only";
+  if (static_cast<unsigned long long>(st.f_bavail) * st.f_frsize < 64 * 1024) return "; its disk is full";
+  if (::access(file.c_str(), W_OK) != 0) return "; the file is not writable";
+  return "";
 }
 
 double ms_since(Clock::time_point t0, Clock::time_point t1) {
@@ -270,7 +283,7 @@ void SessionWriter::retry_later(std::vector<Item>& batch, std::size_t samples, C
                                 const std::string& failure, std::unique_lock<std::mutex>& lk) {
   ++stats_.failed_commits;
   const bool first = error_.empty();
-  error_ = "cannot write the sessions into " + path_.string() + " (" + failure +
+  error_ = "cannot write the sessions into " + path_.string() + " (" + failure + diagnose(path_) +
            "). Samples wait in memory (" + std::to_string(options_.queue_capacity) +
            " at most) and are written when it works again; beyond that they are dropped and the session is "
            "marked incomplete";

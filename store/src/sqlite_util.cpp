@@ -1,5 +1,6 @@
 #include "sqlite_util.hpp"
 
+#include <cstring>
 #include <string>
 
 namespace armtrack::store::detail {
@@ -13,6 +14,9 @@ void check(sqlite3* db, int rc, const char* what) {
   if (rc == SQLITE_OK || rc == SQLITE_ROW || rc == SQLITE_DONE) return;
   std::string msg = db_file(db) + ": " + what + ": " + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
   msg += " (" + std::string(sqlite3_errstr(rc)) + ")";
+  // The operating system's reason says more than "disk I/O error" (a read-only file system, ...).
+  if (const int e = db ? sqlite3_system_errno(db) : 0; (rc & 0xff) == SQLITE_IOERR && e != 0)
+    msg += std::string(": ") + std::strerror(e);
   if ((rc & 0xff) == SQLITE_FULL) msg += "; the disk is full - free space and retry";
   if ((rc & 0xff) == SQLITE_READONLY || (rc & 0xff) == SQLITE_CANTOPEN || (rc & 0xff) == SQLITE_PERM)
     msg += "; check that the file and its folder are writable";

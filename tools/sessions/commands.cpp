@@ -86,7 +86,7 @@ int cmd_info(Database& db, const Args& a) {
   return 0;
 }
 
-int cmd_export(Database& db, const Args& a) {
+int cmd_export(Database& db, const Args& a, bool damaged) {
   const auto format = parse_export_format(a.format);
   if (!format) {
     std::fprintf(stderr,
@@ -100,7 +100,18 @@ int cmd_export(Database& db, const Args& a) {
     return 2;
   }
   const auto s = find(db, a.id);
-  const auto data = load_session(db, s.key, a.track);
+  SessionData data;
+  SalvageReport lost;
+  if (damaged) {
+    data = salvage_session(db, s.key, a.track, &lost);
+    std::fprintf(stderr,
+                 "armtrack sessions export: the store is damaged: exporting what could be read "
+                 "(%zu IMU samples, %zu detections, %zu arm states; %zu rows of the store, of this session or others, "
+                 "were on damaged pages)\n",
+                 data.imu.size(), data.detections.size(), data.states.size(), lost.total());
+  } else {
+    data = load_session(db, s.key, a.track);
+  }
   export_session(data, *format, a.out);
   std::printf(
       "exported session %lld (%zu IMU samples, %zu detections, %zu arm states of track '%s') "

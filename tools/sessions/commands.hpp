@@ -23,7 +23,8 @@ struct Args {
 
 int cmd_list(store::Database& db);
 int cmd_info(store::Database& db, const Args& a);
-int cmd_export(store::Database& db, const Args& a);
+/// `damaged`: the store failed its integrity check; export what can be read (store::salvage_session).
+int cmd_export(store::Database& db, const Args& a, bool damaged = false);
 int cmd_report(store::Database& db, const Args& a);
 int cmd_delete(store::Database& db, const Args& a);
 int cmd_refuse(store::Database& db, const Args& a);

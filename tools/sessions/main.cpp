@@ -107,7 +107,18 @@ int main(int argc, char** argv) {
     if (args->command == "import") return st::cmd_import(path, *args);
     armtrack::store::OpenOptions opt;
     opt.create = args->db.empty();  // the per-user default is created on first use; --db must exist
-    armtrack::store::Database db(path, opt);
+    std::optional<armtrack::store::Database> opened;
+    bool damaged = false;
+    try {
+      opened.emplace(path, opt);
+    } catch (const armtrack::store::DamagedStoreError& e) {
+      // Say so, then read what can be read: list, info and export still work on the rest.
+      std::fprintf(stderr, "armtrack sessions: %s\n", e.what());
+      if (args->command != "list" && args->command != "info" && args->command != "export") return 1;
+      opened.emplace(path, armtrack::store::OpenOptions::watcher());
+      damaged = true;
+    }
+    armtrack::store::Database& db = *opened;
     if (db.recovered_sessions() > 0)
       std::fprintf(stderr,
                    "armtrack sessions: %d session(s) left open by a recorder that stopped "
@@ -115,7 +126,7 @@ int main(int argc, char** argv) {
                    db.recovered_sessions());
     if (args->command == "list") return st::cmd_list(db);
     if (args->command == "info") return st::cmd_info(db, *args);
-    if (args->command == "export") return st::cmd_export(db, *args);
+    if (args->command == "export") return st::cmd_export(db, *args, damaged);
     if (args->command == "report") return st::cmd_report(db, *args);
     if (args->command == "delete") return st::cmd_delete(db, *args);
     return st::cmd_refuse(db, *args);

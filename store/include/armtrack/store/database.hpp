@@ -25,6 +25,13 @@ class StoreError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The file is an armtrack store but damaged (SQLite's integrity check fails, or a page cannot be
+/// read): what() says so in plain words. Open it with OpenOptions::watcher() to read what is left.
+class DamagedStoreError : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+
 /// SQLite application_id of an armtrack store ('ARMT').
 constexpr std::int32_t kApplicationId = 0x41524D54;
 /// Schema version (PRAGMA user_version) this build writes and reads.

@@ -36,6 +36,19 @@ struct SessionData {
 /// Loads a session; `track` "" = the newest track (a re-fusion when there is one, else "live").
 SessionData load_session(const Database& db, SessionKey key, const std::string& track = "");
 
+/// What salvage_session() could not read (rows on damaged pages, counted per table; a rowid
+/// window's damaged rows are counted one by one).
+struct SalvageReport {
+  std::size_t unreadable_imu = 0, unreadable_detections = 0, unreadable_states = 0;
+  bool tracks_unreadable = false;  ///< the arm-state tracks table itself is damaged: no states
+  std::size_t total() const { return unreadable_imu + unreadable_detections + unreadable_states; }
+};
+
+/// load_session() for a damaged store (opened without its integrity check, see OpenOptions::watcher):
+/// every row that can still be read, in time order; what cannot is counted into `report`.
+SessionData salvage_session(const Database& db, SessionKey key, const std::string& track = "",
+                            SalvageReport* report = nullptr);
+
 void export_session(const SessionData& data, ExportFormat format, const std::filesystem::path& out);
 
 void export_folder(const SessionData& data, const std::filesystem::path& dir);
