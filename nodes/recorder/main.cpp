@@ -148,7 +148,7 @@ class Recorder {
           ++unknown_;
           continue;
         }
-        if (!admit(*key, s.data, t_recv)) continue;  // refused by the gate, counted there
+        if (!admit(*key, s.data, t_recv)) continue;                 // refused by the gate, counted there
         writer_.append(*key, recorder::to_record(s.data, t_recv));  // a full queue: counted as dropped
       }
       got.clear();
@@ -171,7 +171,8 @@ class Recorder {
     auto it = gates_.find(key);
     if (it == gates_.end()) return true;
     Gates& g = it->second;
-    return g.imu.check(s, live::session_clock_ns(g.session, t_recv), g.session.imu_sensor_id) == live::Reject::kNone;
+    return g.imu.check(s, live::session_clock_ns(g.session, t_recv), g.session.imu_sensor_id) ==
+           live::Reject::kNone;
   }
   bool admit(store::SessionKey key, const armtrack_msg_Detection& d, std::int64_t t_recv) {
     auto it = gates_.find(key);

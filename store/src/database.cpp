@@ -46,9 +46,9 @@ std::string refusal(const fs::path& file, const std::string& why) {
 
 std::string damaged(const fs::path& file, const std::string& found) {
   return "the session store " + file.string() + " is damaged (SQLite's check found: " + found +
-         "). Nothing was changed; recording into it is refused. 'armtrack sessions list --db " + file.string() +
-         "' shows what can still be read and 'armtrack sessions export ID --db " + file.string() +
-         "' recovers the readable samples of a session";
+         "). Nothing was changed; recording into it is refused. 'armtrack sessions list --db " +
+         file.string() + "' shows what can still be read and 'armtrack sessions export ID --db " +
+         file.string() + "' recovers the readable samples of a session";
 }
 
 // The first 16 bytes of every SQLite 3 database file (sqlite.org/fileformat.html, 1.3).

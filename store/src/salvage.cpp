@@ -30,14 +30,13 @@ std::int64_t rowid_bound(const Database& db, const std::string& table) {
 // Reads rows [lo, hi] of `table` whose `owner` column equals `key`; damaged rows are counted into
 // `lost`. `read` takes one row of `SELECT *`.
 template <class Row>
-void walk(const Database& db, const std::string& table, const char* owner, std::int64_t key,
-          std::int64_t lo, std::int64_t hi, std::vector<Row>& out, std::size_t& lost,
-          Row (*read)(const Statement&, int)) {
+void walk(const Database& db, const std::string& table, const char* owner, std::int64_t key, std::int64_t lo,
+          std::int64_t hi, std::vector<Row>& out, std::size_t& lost, Row (*read)(const Statement&, int)) {
   std::vector<Row> got;
   try {
-    Statement s(db.handle(), ("SELECT * FROM " + table + " NOT INDEXED WHERE rowid BETWEEN ? AND ? AND " +
-                              owner + " = ?")
-                                 .c_str());
+    Statement s(db.handle(),
+                ("SELECT * FROM " + table + " NOT INDEXED WHERE rowid BETWEEN ? AND ? AND " + owner + " = ?")
+                    .c_str());
     s.bind(1, lo).bind(2, hi).bind(3, key);
     while (s.step()) got.push_back(read(s, 1));
   } catch (const StoreError&) {
@@ -54,26 +53,28 @@ void walk(const Database& db, const std::string& table, const char* owner, std::
 }
 
 template <class Row>
-std::vector<Row> salvage_table(const Database& db, const std::string& table, const char* owner, std::int64_t key,
-                               std::size_t& lost, Row (*read)(const Statement&, int)) {
+std::vector<Row> salvage_table(const Database& db, const std::string& table, const char* owner,
+                               std::int64_t key, std::size_t& lost, Row (*read)(const Statement&, int)) {
   std::vector<Row> out;
   const std::int64_t bound = rowid_bound(db, table);
   constexpr std::int64_t kWindow = 4096;
-  for (std::int64_t lo = 1; lo <= bound; lo += kWindow) walk(db, table, owner, key, lo, lo + kWindow - 1, out, lost, read);
+  for (std::int64_t lo = 1; lo <= bound; lo += kWindow)
+    walk(db, table, owner, key, lo, lo + kWindow - 1, out, lost, read);
   return out;
 }
 
 }  // namespace
 
-SessionData salvage_session(const Database& db, SessionKey key, const std::string& track, SalvageReport* report) {
+SessionData salvage_session(const Database& db, SessionKey key, const std::string& track,
+                            SalvageReport* report) {
   SalvageReport r;
   SessionData d;
   auto s = db.session(key);  // the sessions table is small: damaged there, nothing can be placed
   if (!s) throw StoreError(db.path().string() + ": no session " + std::to_string(key));
   d.session = *s;
   d.imu = salvage_table<ImuRecord>(db, "imu_samples", "session", key, r.unreadable_imu, detail::read_imu);
-  d.detections =
-      salvage_table<DetectionRecord>(db, "detections", "session", key, r.unreadable_detections, detail::read_detection);
+  d.detections = salvage_table<DetectionRecord>(db, "detections", "session", key, r.unreadable_detections,
+                                                detail::read_detection);
   std::optional<TrackRow> t;
   try {
     t = db.track(key, track);
@@ -82,7 +83,8 @@ SessionData salvage_session(const Database& db, SessionKey key, const std::strin
   }
   if (t) {
     d.track = t->name;
-    d.states = salvage_table<ArmStateRecord>(db, "arm_states", "track", t->id, r.unreadable_states, detail::read_arm_state);
+    d.states = salvage_table<ArmStateRecord>(db, "arm_states", "track", t->id, r.unreadable_states,
+                                             detail::read_arm_state);
   }
   auto by_time = [](const auto& a, const auto& b) { return a.t_meas_ns < b.t_meas_ns; };
   std::stable_sort(d.imu.begin(), d.imu.end(), by_time);

@@ -1,6 +1,6 @@
-#include <armtrack/store/session_writer.hpp>
 #include <sys/statvfs.h>
 #include <unistd.h>
+#include <armtrack/store/session_writer.hpp>
 
 #include <cstdio>
 

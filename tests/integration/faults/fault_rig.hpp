@@ -113,8 +113,8 @@ struct RecordedSession {
     rec.insert(rec.end(), recorder_args.begin(), recorder_args.end());
     recorder = logged(rec, recorder_log);
     std::this_thread::sleep_for(1500ms);  // its readers matched before anything is published
-    opener = logged({exe("session"), "start", "--patient", patient, "--subject", (sim / "subject.yaml").string(),
-                     "--camera", (sim / "camera.yaml").string()},
+    opener = logged({exe("session"), "start", "--patient", patient, "--subject",
+                     (sim / "subject.yaml").string(), "--camera", (sim / "camera.yaml").string()},
                     dir / "opener.log");
     imu = logged(feed("--imu"), dir / "imu-feed.log");
     det = logged(feed("--detections"), dir / "det-feed.log");

@@ -73,7 +73,8 @@ struct SmallFilesystem {
     std::FILE* f = std::fopen(file.c_str(), "wb");
     std::vector<char> block(64 * 1024, 'x');
     std::size_t n = 0;
-    while (f && std::fwrite(block.data(), 1, block.size(), f) == block.size() && std::fflush(f) == 0) n += block.size();
+    while (f && std::fwrite(block.data(), 1, block.size(), f) == block.size() && std::fflush(f) == 0)
+      n += block.size();
     if (f) std::fclose(f);
     return n;
   }
@@ -88,8 +89,8 @@ TEST(StoreFaults, disk_full_during_a_session_is_said_kept_marked_incomplete_and_
   const auto sim = simulate(dir.path, 14);
   const auto db = small.dir / "sessions.db";
   int rc = -1;
-  const std::string imported =
-      run_command(exe("sessions") + " import " + sim.string() + " --db " + db.string() + " --patient EARLIER", &rc);
+  const std::string imported = run_command(
+      exe("sessions") + " import " + sim.string() + " --db " + db.string() + " --patient EARLIER", &rc);
   ASSERT_EQ(rc, 0) << imported;
   const auto earlier = sessions(db).at(0);
   const std::size_t earlier_rows = imu_rows(db, earlier.key);
@@ -100,7 +101,8 @@ TEST(StoreFaults, disk_full_during_a_session_is_said_kept_marked_incomplete_and_
   ASSERT_TRUE(open) << read_file(rec.recorder_log);
   const auto committed_before = imu_times(db, open->key);
   const std::size_t filler = small.fill(small.dir / "filler");
-  std::printf("disk filled (%zu KiB of filler) with %zu IMU samples committed\n", filler / 1024, committed_before.size());
+  std::printf("disk filled (%zu KiB of filler) with %zu IMU samples committed\n", filler / 1024,
+              committed_before.size());
   EXPECT_TRUE(log_says(rec.recorder_log, "the disk is full", 10s)) << read_file(rec.recorder_log);
   std::this_thread::sleep_for(3s);  // longer than the 200-sample queue holds at ~130 samples/s
   fs::remove(small.dir / "filler");
@@ -112,9 +114,11 @@ TEST(StoreFaults, disk_full_during_a_session_is_said_kept_marked_incomplete_and_
   expect_intact(db);
   const auto closed = wait_closed(db, patient, 5s);
   ASSERT_TRUE(closed);
-  EXPECT_EQ(closed->status, store::SessionStatus::kIncomplete) << "samples were dropped while the disk was full";
+  EXPECT_EQ(closed->status, store::SessionStatus::kIncomplete)
+      << "samples were dropped while the disk was full";
   const auto after = imu_times(db, closed->key);
-  for (const auto t : committed_before) ASSERT_TRUE(after.count(t)) << "a committed IMU sample is gone: " << t;
+  for (const auto t : committed_before)
+    ASSERT_TRUE(after.count(t)) << "a committed IMU sample is gone: " << t;
   EXPECT_GT(after.size(), committed_before.size() + 200) << "recording did not go on after the disk had room";
   // The last second before the session closed: every sample there (written after the recovery).
   const auto rows = store::Database(db, store::OpenOptions::watcher()).imu(closed->key);
@@ -159,10 +163,13 @@ TEST(StoreFaults, store_made_read_only_while_recording_is_said_and_recording_goe
   // The default queue held everything meanwhile: nothing lost, the session is complete.
   EXPECT_EQ(closed->status, store::SessionStatus::kComplete);
   const auto after = imu_times(db, closed->key);
-  for (const auto t : committed_before) ASSERT_TRUE(after.count(t)) << "a committed IMU sample is gone: " << t;
+  for (const auto t : committed_before)
+    ASSERT_TRUE(after.count(t)) << "a committed IMU sample is gone: " << t;
   const std::string fed = read_file(dir.path / "imu-feed.log");
   unsigned long long published = 0;
-  ASSERT_EQ(std::sscanf(fed.substr(fed.find("armtrack-live-feed: ")).c_str(), "armtrack-live-feed: %llu", &published), 1)
+  ASSERT_EQ(std::sscanf(fed.substr(fed.find("armtrack-live-feed: ")).c_str(), "armtrack-live-feed: %llu",
+                        &published),
+            1)
       << fed;
   EXPECT_EQ(after.size(), published) << "IMU samples published vs stored";
 }
@@ -173,7 +180,11 @@ TEST(StoreFaults, damaged_store_is_said_in_plain_words_and_export_recovers_what_
   const auto db = dir.path / "sessions.db";
   int rc = -1;
   for (const char* p : {"A", "B"})
-    ASSERT_EQ((run_command(exe("sessions") + " import " + sim.string() + " --db " + db.string() + " --patient " + p, &rc), rc), 0);
+    ASSERT_EQ(
+        (run_command(exe("sessions") + " import " + sim.string() + " --db " + db.string() + " --patient " + p,
+                     &rc),
+         rc),
+        0);
   const std::size_t rows_each = io::read_imu_csv(sim / "imu.csv").size();
   {
     // A page in the middle of the file overwritten with garbage (the same garbage every run).
@@ -191,7 +202,8 @@ TEST(StoreFaults, damaged_store_is_said_in_plain_words_and_export_recovers_what_
   EXPECT_NE(list.find("is damaged"), std::string::npos) << list;
   EXPECT_NE(list.find("2 session(s)"), std::string::npos) << list;
 
-  const std::string recorder = run_command("timeout 20 " + exe("recorder") + " --all --db " + db.string(), &rc);
+  const std::string recorder =
+      run_command("timeout 20 " + exe("recorder") + " --all --db " + db.string(), &rc);
   std::printf("recorder:\n%s", recorder.c_str());
   EXPECT_EQ(rc, 1) << "the recorder refuses a damaged store, with an error (not a crash)";
   EXPECT_NE(recorder.find("is damaged"), std::string::npos) << recorder;
@@ -199,9 +211,9 @@ TEST(StoreFaults, damaged_store_is_said_in_plain_words_and_export_recovers_what_
   std::size_t exported = 0;
   for (const char* key : {"1", "2"}) {
     const auto out = dir.path / (std::string("export-") + key);
-    const std::string said = run_command(exe("sessions") + " export " + key + " --db " + db.string() +
-                                             " --format folder -o " + out.string(),
-                                         &rc);
+    const std::string said = run_command(
+        exe("sessions") + " export " + key + " --db " + db.string() + " --format folder -o " + out.string(),
+        &rc);
     std::printf("export %s:\n%s", key, said.c_str());
     ASSERT_EQ(rc, 0) << said;
     EXPECT_NE(said.find("exporting what could be read"), std::string::npos) << said;
