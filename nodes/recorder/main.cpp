@@ -167,7 +167,20 @@ class Recorder {
     armtrack_msg_SessionInfo session;
     live::InputGate imu, det;
   };
+  // The wall clock stepping back (NTP): the gates' order checks continue from the stepped time, so
+  // the samples after it are stored (at their own stamps, which overlap the step's last seconds).
+  void note_clock(std::int64_t t_recv) {
+    const std::int64_t back = clock_.step(t_recv);
+    if (back == 0) return;
+    for (auto& [key, g] : gates_) g.imu.rebase(back), g.det.rebase(back);
+    std::printf(
+        "the wall clock stepped back %.3f s: recording goes on, samples after the step keep their own "
+        "times\n",
+        static_cast<double>(back) * 1e-9);
+    std::fflush(stdout);
+  }
   bool admit(store::SessionKey key, const armtrack_msg_ImuSample& s, std::int64_t t_recv) {
+    note_clock(t_recv);
     auto it = gates_.find(key);
     if (it == gates_.end()) return true;
     Gates& g = it->second;
@@ -175,6 +188,7 @@ class Recorder {
            live::Reject::kNone;
   }
   bool admit(store::SessionKey key, const armtrack_msg_Detection& d, std::int64_t t_recv) {
+    note_clock(t_recv);
     auto it = gates_.find(key);
     if (it == gates_.end()) return true;
     return it->second.det.check(d, live::session_clock_ns(it->second.session, t_recv)) == live::Reject::kNone;
@@ -213,6 +227,7 @@ class Recorder {
   std::map<std::string, store::SessionKey> open_by_patient_;
   std::uint64_t unknown_ = 0;
   std::map<store::SessionKey, Gates> gates_;
+  live::ClockStepDetector clock_;
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "schema.hpp"
 #include "sqlite_util.hpp"
@@ -174,7 +175,7 @@ void Database::prepare_schema(const OpenOptions& options) {
   detail::exec(db_, "PRAGMA cache_size=-65536");
   detail::exec(db_, "PRAGMA wal_autocheckpoint=4000");
   if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) {
-    if (detail::query_int(db_, "PRAGMA user_version") == 1) migrate_1_to_2();
+    migrate(detail::query_int(db_, "PRAGMA user_version"));
     return;
   }
   detail::Transaction tx(db_);
@@ -184,25 +185,41 @@ void Database::prepare_schema(const OpenOptions& options) {
   tx.commit();
 }
 
-// Version 2 adds the session status 'incomplete' (samples lost while recording). Only the sessions
-// table's CHECK constraint changes, and it only gets wider: SQLite's documented procedure for that
-// edits the stored CREATE TABLE text (sqlite.org/lang_altertable.html, "otheralter"), no copy.
-void Database::migrate_1_to_2() {
-  detail::Transaction tx(db_);
-  const std::int64_t schema = detail::query_int(db_, "PRAGMA schema_version");
-  detail::exec(db_, "PRAGMA writable_schema=ON");
-  detail::exec(db_, R"sql(UPDATE sqlite_master SET sql = replace(sql,
+namespace {
+// One function per schema step, each self-contained (the lead renumbers steps at merges).
+void migrate_1_to_2(sqlite3* db) { detail::exec(db, detail::kMigrate1To2Sql); }
+// 3 adds the session status 'incomplete' (samples lost while recording). Only the sessions table's
+// CHECK constraint changes, and only gets wider: SQLite's documented procedure for that edits the
+// stored CREATE TABLE text (sqlite.org/lang_altertable.html, "otheralter"), no table copy.
+void migrate_2_to_3(sqlite3* db) {
+  const std::int64_t schema = detail::query_int(db, "PRAGMA schema_version");
+  detail::exec(db, "PRAGMA writable_schema=ON");
+  detail::exec(db, R"sql(UPDATE sqlite_master SET sql = replace(sql,
       'CHECK (status IN (''open'', ''complete'', ''interrupted''))',
       'CHECK (status IN (''open'', ''complete'', ''interrupted'', ''incomplete''))')
     WHERE type = 'table' AND name = 'sessions')sql");
-  detail::exec(db_, ("PRAGMA schema_version=" + std::to_string(schema + 1)).c_str());
-  detail::exec(db_, "PRAGMA writable_schema=OFF");
-  detail::exec(db_, "PRAGMA user_version=2");
-  tx.commit();
-  Statement s(db_, "PRAGMA integrity_check");
+  detail::exec(db, ("PRAGMA schema_version=" + std::to_string(schema + 1)).c_str());
+  detail::exec(db, "PRAGMA writable_schema=OFF");
+  Statement s(db, "PRAGMA integrity_check");
   const std::string check = s.step() ? s.text(0) : "no answer";
   if (check != "ok")
-    throw StoreError(path_.string() + ": migration to schema 2 left it inconsistent: " + check);
+    throw StoreError(detail::db_file(db) + ": migration to schema 3 left it inconsistent: " + check);
+}
+}  // namespace
+
+// Brings an older armtrack file up to kSchemaVersion, each step in its own transaction with its
+// version number, so that a failure leaves the file at the last complete step.
+void Database::migrate(std::int64_t from_version) {
+  using Step = void (*)(sqlite3*);
+  static constexpr Step kSteps[] = {nullptr, migrate_1_to_2,
+                                    migrate_2_to_3};  // kSteps[v] goes from v to v + 1
+  static_assert(std::size(kSteps) == kSchemaVersion, "one migration step per schema version");
+  for (std::int64_t v = from_version; v < kSchemaVersion; ++v) {
+    detail::Transaction tx(db_);
+    kSteps[v](db_);
+    detail::exec(db_, ("PRAGMA user_version=" + std::to_string(v + 1)).c_str());
+    tx.commit();
+  }
 }
 
 // A session still 'open' with no recorder alive was cut off by a crash (kill -9, power loss): its

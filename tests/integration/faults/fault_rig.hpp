@@ -47,9 +47,11 @@ inline fs::path simulate(const fs::path& dir, int seconds) {
   return out;
 }
 
-/// A process whose stdout and stderr go to `log` (through sh -c exec: the pid is the program's).
-inline std::unique_ptr<Process> logged(const std::vector<std::string>& argv, const fs::path& log) {
-  std::string cmd = "exec";
+/// A process whose stdout and stderr go to `log` (through sh -c exec: the pid is the program's);
+/// `env` ("NAME=VALUE ...") is set for it alone.
+inline std::unique_ptr<Process> logged(const std::vector<std::string>& argv, const fs::path& log,
+                                       const std::string& env = "") {
+  std::string cmd = env.empty() ? "exec" : "exec env " + env;
   for (const auto& a : argv) cmd += " '" + a + "'";
   cmd += " >'" + log.string() + "' 2>&1";
   return std::make_unique<Process>(std::vector<std::string>{"/bin/sh", "-c", cmd});
@@ -107,30 +109,39 @@ inline std::optional<store::SessionRow> wait_closed(const fs::path& db, const st
 /// A recorded live session: recorder (log in dir/recorder.log), opener, IMU and detection feeds.
 struct RecordedSession {
   RecordedSession(const fs::path& dir, const fs::path& sim, const fs::path& db, std::string patient_code,
-                  std::vector<std::string> recorder_args = {})
+                  std::vector<std::string> recorder_args = {}, const std::string& feed_flag = "",
+                  const std::string& env = "")
       : patient(std::move(patient_code)), sim_dir(sim), recorder_log(dir / "recorder.log") {
     std::vector<std::string> rec = {exe("recorder"), "--patient", patient, "--db", db.string()};
     rec.insert(rec.end(), recorder_args.begin(), recorder_args.end());
-    recorder = logged(rec, recorder_log);
+    recorder = logged(rec, recorder_log, env);
     std::this_thread::sleep_for(1500ms);  // its readers matched before anything is published
     opener = logged({exe("session"), "start", "--patient", patient, "--subject",
                      (sim / "subject.yaml").string(), "--camera", (sim / "camera.yaml").string()},
                     dir / "opener.log");
-    imu = logged(feed("--imu"), dir / "imu-feed.log");
-    det = logged(feed("--detections"), dir / "det-feed.log");
+    imu = logged(feed("--imu", feed_flag), dir / "imu-feed.log", env);
+    det = logged(feed("--detections", feed_flag), dir / "det-feed.log", env);
   }
-  std::vector<std::string> feed(const std::string& what) const {
-    return {exe("live-feed"), "--session", sim_dir.string(), "--patients", patient, what};
+  std::vector<std::string> feed(const std::string& what, const std::string& flag = "") const {
+    std::vector<std::string> v = {exe("live-feed"), "--session", sim_dir.string(),
+                                  "--patients",     patient,     what};
+    if (!flag.empty()) v.push_back(flag);
+    return v;
   }
   /// Waits for the feeds to end, closes the session (opener SIGINT) and stops the recorder.
   bool finish() {
-    const bool fed = imu->wait(120s) == 0 && det->wait(20s) == 0;
+    const int imu_rc = imu->wait(120s), det_rc = det->wait(20s);
+    if (imu_rc != 0 || det_rc != 0)
+      std::printf("feeds ended with %d (IMU) and %d (detections)\n", imu_rc, det_rc);
+    const bool fed = imu_rc == 0 && det_rc == 0;
     std::this_thread::sleep_for(500ms);
     opener->signal(SIGINT);
     opener->wait(10s);
     std::this_thread::sleep_for(1s);
     recorder->signal(SIGINT);
-    return fed && recorder->wait(30s) == 0;
+    const int rc = recorder->wait(30s);
+    if (rc != 0) std::printf("the recorder ended with %d\n", rc);
+    return fed && rc == 0;
   }
   std::string patient;
   fs::path sim_dir, recorder_log;

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -124,4 +125,76 @@ TEST(LiveFaultsRecorded,
   EXPECT_GT(back_at, gap_at) << "the monitor did not show the restarted fusion node";
   // The restarted node found the session by itself (SessionInfo is durable).
   EXPECT_NE(read_file(dir.path / "fusion-2.log").find(patient), std::string::npos);
+}
+
+// The home machine's wall clock steps back 2 s mid-session (an NTP step), for every process at
+// once: libfaketime (Debian's faketime) shifts CLOCK_REALTIME of each of them, read from one file.
+// The IMU and detection feeds stamp with that clock as sensor nodes do. The fusion node and the
+// recorder notice the step, keep every sample after it (no 'out of order' for 2 s), the estimator's
+// time keeps running (arm states go on at full rate, fused), and both say what happened.
+TEST(LiveFaultsRecorded, wall_clock_stepping_back_2_s_loses_nothing_and_is_said) {
+  const char* faketime = "/usr/lib/x86_64-linux-gnu/faketime/libfaketimeMT.so.1";
+  if (!fs::exists(faketime)) GTEST_SKIP() << "libfaketime (Debian package faketime) is not installed";
+  TempDir dir("clock");
+  const auto sim = simulate(dir.path, 14);
+  const auto clock_file = dir.path / "clock";
+  std::ofstream(clock_file) << "+0\n";
+  // The session opener runs on the true clock: only its start time matters.
+  const std::string env = std::string("LD_PRELOAD=") + faketime +
+                          " FAKETIME_TIMESTAMP_FILE=" + clock_file.string() +
+                          " FAKETIME_NO_CACHE=1 FAKETIME_DONT_FAKE_MONOTONIC=1";
+  const auto db = dir.path / "sessions.db";
+  const std::string patient = patient_code("clock");
+  std::unique_ptr<RecordedSession> rec;
+  std::unique_ptr<Process> fusion;
+  {
+    auto r = std::make_unique<RecordedSession>(dir.path, sim, db, patient, std::vector<std::string>{},
+                                               "--stamp-now", env);
+    rec = std::move(r);
+  }
+  fusion = logged({exe("fusion-node"), "--patients", patient}, dir.path / "fusion.log", env);
+  std::this_thread::sleep_for(6s);
+  std::ofstream(clock_file) << "-2\n";  // every process's wall clock: 2 s back, now
+  std::printf("wall clock stepped back 2 s\n");
+  ASSERT_TRUE(rec->finish()) << read_file(rec->recorder_log);
+  fusion->signal(SIGINT);
+  EXPECT_EQ(fusion->wait(10s), 0);
+  const std::string fusion_log = read_file(dir.path / "fusion.log"), rec_log = read_file(rec->recorder_log);
+  std::printf("fusion:\n%srecorder:\n%s", fusion_log.c_str(), rec_log.c_str());
+  // Both say the step, measured as the jump of their clock between two samples: 2 s less a few ms.
+  for (const std::string* log : {&fusion_log, &rec_log}) {
+    const auto at = log->find("wall clock stepped back ");
+    double step = 0;
+    ASSERT_NE(at, std::string::npos) << *log;
+    ASSERT_EQ(std::sscanf(log->c_str() + at, "wall clock stepped back %lf", &step), 1);
+    EXPECT_NEAR(step, 2.0, 0.05);
+  }
+
+  const auto closed = wait_closed(db, patient, 5s);
+  ASSERT_TRUE(closed);
+  EXPECT_GT(closed->meta.t_end_ns, closed->meta.t_start_ns);
+  store::Database d(db, store::OpenOptions::watcher());
+  const auto imu = d.imu(closed->key);
+  const auto published = published_by(dir.path / "imu-feed.log");
+  EXPECT_EQ(imu.size(), published) << "IMU samples lost around the step";
+  const auto track = d.track(closed->key, "live");
+  ASSERT_TRUE(track);
+  const auto states = d.arm_states(track->id);
+  EXPECT_GE(states.size() + 150, imu.size()) << "arm states stopped around the step (first fix aside)";
+  // Rows are ordered by time: the 2 s after the step sort among the 2 s before. In arrival (sequence)
+  // order they are whole: consecutive arm state sequence numbers, no gap, no repeat.
+  std::vector<std::uint64_t> seq;
+  for (const auto& s : states) seq.push_back(s.sequence_number);
+  std::sort(seq.begin(), seq.end());
+  for (std::size_t i = 1; i < seq.size(); ++i) ASSERT_EQ(seq[i], seq[i - 1] + 1) << "arm state sequence gap";
+  std::uint64_t rejected = 0;
+  std::string status;
+  for (const auto& h : d.health(closed->key))
+    if (h.node == "fusion" && h.topic == "armtrack/imu")
+      rejected = std::max(rejected, h.samples_rejected), status = h.status;
+  EXPECT_LE(rejected, 2u) << "samples rejected around the step: " << status;
+  EXPECT_NE(status.find("wall clock stepped back"), std::string::npos) << status;
+  std::printf(
+      "%zu IMU samples stored of %llu published, %zu arm states, fusion rejected %llu; NodeHealth: %s\n",
+      imu.size(), published, states.size(), static_cast<unsigned long long>(rejected), status.c_str());
 }

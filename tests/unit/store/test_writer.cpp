@@ -151,7 +151,7 @@ TEST(StoreWriter, a_session_that_lost_samples_closes_incomplete) {
   EXPECT_EQ(s[0].meta.patient_id == "P2" ? s[0].status : s[1].status, SessionStatus::kComplete);
 }
 
-TEST(StoreDatabase, a_version_1_store_is_migrated_to_version_2) {
+TEST(StoreDatabase, a_version_2_store_is_migrated_to_version_3) {
   TempDir dir;
   const auto file = dir.path / "s.db";
   {
@@ -161,18 +161,18 @@ TEST(StoreDatabase, a_version_1_store_is_migrated_to_version_2) {
     w.close_session(key, kT0 + kImuPeriod);
   }
   {
-    // Turn it back into what version 1 wrote: the narrower CHECK and user_version 1.
+    // Turn it back into what version 2 wrote: the narrower CHECK and user_version 2.
     Database db(file);
     db.exec("PRAGMA writable_schema=ON");
     db.exec(
         "UPDATE sqlite_master SET sql = replace(sql, ', ''incomplete''))', '))') WHERE name = 'sessions'");
-    db.exec("PRAGMA user_version=1");
+    db.exec("PRAGMA user_version=2");
   }
   Database db(file);
   EXPECT_EQ(db.list_sessions().size(), 1u);
-  db.exec("UPDATE sessions SET status = 'incomplete'");  // refused by version 1's CHECK
+  db.exec("UPDATE sessions SET status = 'incomplete'");  // refused by version 2's CHECK
   EXPECT_EQ(db.list_sessions()[0].status, SessionStatus::kIncomplete);
-  Database again(file);  // schema 2 now: opens as it is
+  Database again(file);  // schema 3 now: opens as it is
   EXPECT_EQ(again.list_sessions()[0].status, SessionStatus::kIncomplete);
 }
 

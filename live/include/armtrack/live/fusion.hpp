@@ -11,6 +11,9 @@
 //  - Vision missing (no detection within vision_timeout_s, or the detection writer's liveliness
 //    lost) flags ARM_INERTIAL_ONLY; IMU missing raises an alarm in NodeHealth.
 //  - NaN, too old, from the future, out-of-order or wrong-sensor samples are rejected and counted.
+//  - The wall clock stepping back (NTP) is noticed from `now`: the order checks continue from the
+//    stepped time and the estimator's time is shifted by the step, so that it never runs backwards;
+//    ArmStates keep their IMU sample's own stamp. Said in NodeHealth.
 #include <armtrack/dds/types.hpp>
 #include <armtrack/estimator/tracker.hpp>
 #include <armtrack/live/health.hpp>
@@ -101,6 +104,8 @@ class PatientFusion {
   uint64_t no_session_dropped_ = 0;
   uint64_t inertial_only_states_ = 0;
   uint64_t reacquisitions_ = 0;
+  void note_clock(int64_t now_ns);
+  ClockStepDetector clock_;  // the wall clock stepping back: estimator time is kept running
   uint64_t sessions_refused_ = 0;
   std::string last_refusal_;  // "session ID refused: why" (the latest)
 };
