@@ -198,9 +198,9 @@ TEST(StoreDatabase, refuses_a_truncated_file_with_a_message) {
   try {
     Database db(file);
     FAIL() << "opened a truncated database";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("refusing to use"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos) << e.what();
+  } catch (const DamagedStoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("is damaged"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Nothing was changed"), std::string::npos) << e.what();
   }
   EXPECT_EQ(fs::file_size(file), full / 2);
 }
