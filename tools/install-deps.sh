@@ -47,6 +47,8 @@ PACKAGES=(
   chromium               # the portal's browser tests (driven by playwright-core from npm)
   nftables               # NAT router namespaces in the home-to-hospital test
   tcpdump                # checks that nothing crosses the emulated WAN in clear
+  strace                 # fault tests: EROFS injected into the recorder's writes
+  faketime               # fault tests: the wall clock stepped back for the live processes (libfaketime)
   ccache                 # optional compiler cache (used by tools/build.sh when present)
 )
 
