@@ -1,5 +1,6 @@
 #include <armtrack/live/input_gate.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -29,6 +30,12 @@ const char* reject_name(Reject r) {
       break;
   }
   return "?";
+}
+
+int64_t ClockStepDetector::step(int64_t now_ns) {
+  return step(now_ns, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch())
+                          .count());
 }
 
 std::string ClockStepDetector::summary() const {

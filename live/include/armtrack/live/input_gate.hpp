@@ -28,18 +28,24 @@ struct RejectCounts {
   std::string summary() const;
 };
 
-/// Notices the wall clock stepping back (NTP, a manual change): `now` going back by more than
-/// kMinStepNs between two calls. A forward step needs nothing: the stamps move forward with it.
+/// Notices the wall clock stepping back (NTP, a manual change): `now` behind where the previous
+/// call's wall time plus the steady (monotonic) time elapsed since puts it, by more than kMinStepNs.
+/// The steady clock makes the step exact, not "less the time between two samples". A forward step
+/// needs nothing: the stamps move forward with it.
 class ClockStepDetector {
  public:
   static constexpr int64_t kMinStepNs = 500'000'000;
-  /// The step back since the previous call, ns (0 when none).
-  int64_t step(int64_t now_ns) {
-    const int64_t back = last_ns_ > 0 && now_ns < last_ns_ - kMinStepNs ? last_ns_ - now_ns : 0;
+  /// The step back since the previous call, ns (0 when none); `steady_ns` from a monotonic clock.
+  int64_t step(int64_t now_ns, int64_t steady_ns) {
+    const int64_t expected = last_ns_ + (steady_ns - last_steady_ns_);
+    const int64_t back = last_ns_ > 0 && now_ns < expected - kMinStepNs ? expected - now_ns : 0;
     last_ns_ = now_ns;
+    last_steady_ns_ = steady_ns;
     if (back > 0) ++steps_, total_ns_ += back;
     return back;
   }
+  /// step() with the steady clock of this process.
+  int64_t step(int64_t now_ns);
   uint64_t steps() const { return steps_; }
   int64_t total_ns() const { return total_ns_; }  ///< all steps back together
   /// "wall clock stepped back 2.00 s (1 step)", or "" when it never did.
@@ -47,6 +53,7 @@ class ClockStepDetector {
 
  private:
   int64_t last_ns_ = 0;
+  int64_t last_steady_ns_ = 0;
   uint64_t steps_ = 0;
   int64_t total_ns_ = 0;
 };
