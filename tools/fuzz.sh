@@ -60,7 +60,9 @@ for name in $targets; do
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   corpus=$(find "$BUILD_DIR/corpus/$name" -type f | wc -l)
-  crashes=$(find "$BUILD_DIR/crashes/$name" -type f | wc -l)
+  # crash-, leak-, timeout- and oom- inputs fail the run; a slow-unit- one (a unit that took over
+  # 10 s, on a loaded machine usually a stall) is kept but does not.
+  crashes=$(find "$BUILD_DIR/crashes/$name" -type f ! -name 'slow-unit-*' | wc -l)
   printf "%-20s %10s %9s %8s %8s\n" "$name" "${execs:-0}" "${rate:-0}" "$corpus" "$crashes"
   if [ "$crashes" -gt 0 ] || [ -z "$execs" ] || [ "$execs" = 0 ]; then
     failed=1
