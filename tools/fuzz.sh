@@ -45,9 +45,13 @@ run_one() {
   mkdir -p "$corpus" "$crashes"
   local inputs=("$corpus" "tests/fuzz/corpus/$name")
   [ -d "tests/fuzz/regressions/$name" ] && inputs+=("tests/fuzz/regressions/$name")
+  # Inputs up to 4 KiB, or as large as the largest seed (an MCAP file carries its schemas).
+  local max_len
+  max_len=$(find "tests/fuzz/corpus/$name" -type f -printf '%s\n' | sort -n | tail -1)
+  [ "${max_len:-0}" -lt 4096 ] && max_len=4096
   ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
     "$BUILD_DIR/bin/armtrack-fuzz-$name" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 \
-    -max_len=4096 -print_final_stats=1 -artifact_prefix="$crashes" "${inputs[@]}" \
+    -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$crashes" "${inputs[@]}" \
     >"$BUILD_DIR/logs/$name.log" 2>&1 || true
 }
 export -f run_one

@@ -39,6 +39,7 @@ armtrack_fuzz_target(states_csv armtrack_io)
 armtrack_fuzz_target(camera_yaml armtrack_io)
 armtrack_fuzz_target(subject_yaml armtrack_io)
 armtrack_fuzz_target(session_import armtrack_store)
+armtrack_fuzz_target(mcap_import armtrack_store)
 armtrack_fuzz_target(dds_samples armtrack_live)
 # frames.csv and colour_samples.csv are read by armtrack_vision; the fuzz build compiles only their
 # reader instead of the whole vision library (OpenCV's imgproc, video, calib3d...).
