@@ -233,21 +233,35 @@ void encode_raw(const DbcSignal& s, int64_t raw, std::span<uint8_t> payload) {
 
 int64_t physical_to_raw(const DbcSignal& s, double value, bool* clamped) {
   const double r = std::nearbyint((value - s.offset) / s.scale);
-  double lo = 0, hi = 0;
-  if (s.is_signed) {
-    lo = -std::ldexp(1.0, s.length - 1);
-    hi = std::ldexp(1.0, s.length - 1) - 1;
+  // The range is checked against powers of two (exact doubles) and the result clamped as an integer:
+  // 2^bits - 1 and 2^(bits-1) - 1 have no exact double beyond 53 bits, and a cast of a double past
+  // the integer's range is undefined.
+  const int bits = s.length;
+  bool clip = std::isnan(r);
+  int64_t out = 0;
+  if (clip) {
+    out = 0;
+  } else if (s.is_signed) {
+    const double edge = std::ldexp(1.0, bits - 1);
+    const int64_t hi = bits >= 64 ? INT64_MAX : (int64_t{1} << (bits - 1)) - 1;
+    if (r >= edge)
+      out = hi, clip = true;
+    else if (r < -edge)
+      out = -hi - 1, clip = true;
+    else
+      out = static_cast<int64_t>(r);
   } else {
-    hi = std::ldexp(1.0, s.length) - 1;
+    const double edge = std::ldexp(1.0, bits);
+    const uint64_t hi = bits >= 64 ? UINT64_MAX : (uint64_t{1} << bits) - 1;
+    if (r >= edge)
+      out = static_cast<int64_t>(hi), clip = true;
+    else if (r < 0)
+      out = 0, clip = true;
+    else
+      out = static_cast<int64_t>(static_cast<uint64_t>(r));  // an unsigned raw above INT64_MAX as its bits
   }
-  const double c = std::isnan(r) ? 0.0 : std::clamp(r, lo, hi);
-  if (clamped) *clamped = c != r;
-  // 2^63 and 2^64 (the doubles nearest INT64_MAX and UINT64_MAX) do not convert: the top raw values
-  // are set as integers. An unsigned raw above INT64_MAX is returned as its bit pattern.
-  if (s.is_signed && c >= 0x1p63) return INT64_MAX;
-  if (!s.is_signed && c >= 0x1p64) return static_cast<int64_t>(UINT64_MAX);
-  if (!s.is_signed && c >= 0x1p63) return static_cast<int64_t>(static_cast<uint64_t>(c));
-  return static_cast<int64_t>(c);
+  if (clamped) *clamped = clip;
+  return out;
 }
 
 }  // namespace armtrack::imu
