@@ -83,8 +83,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       f.id = kIds[in.take() % std::size(kIds)];
     } else {
       f.id = static_cast<uint32_t>(in.take()) << 8 | in.take();
-      if (f.extended) f.id = (f.id << 16 | static_cast<uint32_t>(in.take()) << 8 | in.take()) & 0x1FFFFFFFu;
-      else f.id &= 0x7FFu;
+      if (f.extended)
+        f.id = (f.id << 16 | static_cast<uint32_t>(in.take()) << 8 | in.take()) & 0x1FFFFFFFu;
+      else
+        f.id &= 0x7FFu;
     }
     f.len = static_cast<uint8_t>(in.take() % 65);
     for (size_t i = 0; i < f.len; ++i) f.data[i] = in.take();

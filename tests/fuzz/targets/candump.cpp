@@ -21,7 +21,8 @@ void check_line(std::string_view line) {
   std::string error, iface;
   const auto f = imu::parse_candump_line(line, &error, &iface);
   if (!f) {
-    fuzz::require(error.rfind("column ", 0) == 0, "candump: a rejected line must say the column, got '" + error + "'");
+    fuzz::require(error.rfind("column ", 0) == 0,
+                  "candump: a rejected line must say the column, got '" + error + "'");
     return;
   }
   fuzz::require(f->len <= (f->fd ? 64 : 8), "candump: frame of " + std::to_string(f->len) + " bytes");
@@ -31,7 +32,8 @@ void check_line(std::string_view line) {
   std::string error2;
   const auto g = imu::parse_candump_line(again, &error2);
   fuzz::require(g.has_value(), "candump: formatted line '" + again + "' does not parse: " + error2);
-  fuzz::require(same_frame(*f, *g), "candump: '" + std::string(line) + "' -> '" + again + "' is another frame");
+  fuzz::require(same_frame(*f, *g),
+                "candump: '" + std::string(line) + "' -> '" + again + "' is another frame");
 }
 }  // namespace
 

@@ -22,19 +22,22 @@ int64_t expected_raw(const imu::DbcSignal& s, int64_t raw) {
 }
 
 void check_signal(const imu::DbcSignal& s, uint64_t seed) {
-  fuzz::require(s.length >= 1 && s.length <= 64, "signal '" + s.name + "' of " + std::to_string(s.length) + " bits");
-  fuzz::require(s.end_byte >= 1 && s.end_byte <= 64, "signal '" + s.name + "' needs " +
-                                                         std::to_string(s.end_byte) + " bytes");
+  fuzz::require(s.length >= 1 && s.length <= 64,
+                "signal '" + s.name + "' of " + std::to_string(s.length) + " bits");
+  fuzz::require(s.end_byte >= 1 && s.end_byte <= 64,
+                "signal '" + s.name + "' needs " + std::to_string(s.end_byte) + " bytes");
   std::array<uint8_t, 64> payload{};
   std::memset(payload.data(), static_cast<int>(seed & 0xFF), payload.size());
   const auto raw = static_cast<int64_t>(seed * 0x9E3779B97F4A7C15ull);
   imu::encode_raw(s, raw, payload);
-  const int64_t back = imu::decode_raw(s, std::span<const uint8_t>(payload.data(), static_cast<size_t>(s.end_byte)));
+  const int64_t back =
+      imu::decode_raw(s, std::span<const uint8_t>(payload.data(), static_cast<size_t>(s.end_byte)));
   fuzz::require(back == expected_raw(s, raw), "signal '" + s.name + "' does not decode what was encoded");
   // physical -> raw never leaves the signal's range, whatever the value (NaN, inf, huge).
   for (double x : {0.0, 1e308, -1e308, s.maximum, s.minimum}) {
     const int64_t r = imu::physical_to_raw(s, x);
-    fuzz::require(expected_raw(s, r) == r || s.length == 64, "physical_to_raw out of range for '" + s.name + "'");
+    fuzz::require(expected_raw(s, r) == r || s.length == 64,
+                  "physical_to_raw out of range for '" + s.name + "'");
   }
 }
 }  // namespace
@@ -50,7 +53,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   uint64_t seed = size;
   for (const auto& m : dbc.messages) {
-    fuzz::require(m.dlc >= 0 && m.dlc <= 64, "message '" + m.name + "' of " + std::to_string(m.dlc) + " bytes");
+    fuzz::require(m.dlc >= 0 && m.dlc <= 64,
+                  "message '" + m.name + "' of " + std::to_string(m.dlc) + " bytes");
     fuzz::require(m.extended ? m.id <= 0x1FFFFFFFu : m.id <= 0x1FFFFFFFu, "message id out of range");
     for (const auto& s : m.signals) check_signal(s, seed++);
   }

@@ -39,27 +39,42 @@ struct Bytes {
     const uint8_t k = byte();
     constexpr double inf = std::numeric_limits<double>::infinity();
     switch (k % 16) {
-      case 0: return std::numeric_limits<double>::quiet_NaN();
-      case 1: return inf;
-      case 2: return -inf;
-      case 3: return 0.0;
-      case 4: return 1e308;
-      case 5: return -1e308;
-      case 6: return raw<double>();
-      case 7: return std::numeric_limits<double>::denorm_min();
-      default: return nominal + (static_cast<int>(byte()) - 128) * 1e-3 * (1 + std::abs(nominal));
+      case 0:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 1:
+        return inf;
+      case 2:
+        return -inf;
+      case 3:
+        return 0.0;
+      case 4:
+        return 1e308;
+      case 5:
+        return -1e308;
+      case 6:
+        return raw<double>();
+      case 7:
+        return std::numeric_limits<double>::denorm_min();
+      default:
+        return nominal + (static_cast<int>(byte()) - 128) * 1e-3 * (1 + std::abs(nominal));
     }
   }
   // A time near `nominal` ns most of the time, else an extreme one.
   int64_t time(int64_t nominal) {
     const uint8_t k = byte();
     switch (k % 12) {
-      case 0: return std::numeric_limits<int64_t>::min();
-      case 1: return std::numeric_limits<int64_t>::max();
-      case 2: return 0;
-      case 3: return -nominal;
-      case 4: return raw<int64_t>();
-      default: return nominal + (static_cast<int64_t>(byte()) - 64) * 1'000'000;
+      case 0:
+        return std::numeric_limits<int64_t>::min();
+      case 1:
+        return std::numeric_limits<int64_t>::max();
+      case 2:
+        return 0;
+      case 3:
+        return -nominal;
+      case 4:
+        return raw<int64_t>();
+      default:
+        return nominal + (static_cast<int64_t>(byte()) - 64) * 1'000'000;
     }
   }
 };

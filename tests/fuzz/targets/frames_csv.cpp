@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   for (size_t i = 0; i < rows.size(); ++i) {
-    fuzz::require(std::isfinite(rows[i].t) && rows[i].frame >= 0, "frames.csv: a row with a bad frame or time kept");
+    fuzz::require(std::isfinite(rows[i].t) && rows[i].frame >= 0,
+                  "frames.csv: a row with a bad frame or time kept");
     fuzz::require(i == 0 || rows[i].t > rows[i - 1].t, "frames.csv: time not increasing");
   }
   const auto again_path = fuzz::scratch_dir() / "again-frames.csv";

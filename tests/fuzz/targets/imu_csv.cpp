@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         fuzz::same_rows(a, b, "imu.csv", [](const est::ImuMeasurement& x, const est::ImuMeasurement& y) {
           // The reader renormalises the quaternion: a second pass may move it by an ulp or two.
           const bool q = (x.q_W_B.coeffs() - y.q_W_B.coeffs()).cwiseAbs().maxCoeff() <= 1e-15;
-          const bool m = x.m_B.has_value() == y.m_B.has_value() && (!x.m_B || fuzz::same_matrix(*x.m_B, *y.m_B));
+          const bool m =
+              x.m_B.has_value() == y.m_B.has_value() && (!x.m_B || fuzz::same_matrix(*x.m_B, *y.m_B));
           return fuzz::same_bits(x.t, y.t) && q && fuzz::same_matrix(x.f_B, y.f_B) &&
                  fuzz::same_matrix(x.omega_B, y.omega_B) && m && std::abs(x.q_W_B.norm() - 1.0) < 1e-12;
         });

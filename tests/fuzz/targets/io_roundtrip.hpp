@@ -38,7 +38,8 @@ void same_rows(const V& a, const V& b, std::string_view name, Eq eq) {
   require(a.size() == b.size(), std::string(name) + ": " + std::to_string(a.size()) + " rows read, " +
                                     std::to_string(b.size()) + " after writing them back");
   for (size_t i = 0; i < a.size(); ++i)
-    require(eq(a[i], b[i]), std::string(name) + ": row " + std::to_string(i + 1) + " changed on writing back");
+    require(eq(a[i], b[i]),
+            std::string(name) + ": row " + std::to_string(i + 1) + " changed on writing back");
 }
 
 template <class M>

@@ -22,11 +22,13 @@ std::optional<imu::RawImu> imu_of(const imu::RawTable& t, bool lenient, const st
 }
 
 void check_imu(const imu::RawImu& r, size_t lines) {
-  fuzz::require(r.t.size() == r.gyr.size() && r.t.size() == r.acc.size() && (r.mag.empty() || r.mag.size() == r.t.size()),
+  fuzz::require(r.t.size() == r.gyr.size() && r.t.size() == r.acc.size() &&
+                    (r.mag.empty() || r.mag.size() == r.t.size()),
                 "raw imu: columns of different lengths");
   fuzz::require(r.t.size() <= lines, "raw imu: more rows than lines");
   for (size_t i = 0; i < r.t.size(); ++i) {
-    fuzz::require(std::isfinite(r.t[i]) && r.gyr[i].allFinite() && r.acc[i].allFinite(), "raw imu: a non-finite cell kept");
+    fuzz::require(std::isfinite(r.t[i]) && r.gyr[i].allFinite() && r.acc[i].allFinite(),
+                  "raw imu: a non-finite cell kept");
     fuzz::require(i == 0 || r.t[i] > r.t[i - 1], "raw imu: time not increasing");
   }
 }

@@ -16,7 +16,8 @@
 using namespace armtrack;
 
 namespace {
-constexpr const char* kFiles[] = {"imu.csv", "detections.csv", "camera.yaml", "subject.yaml", "states.csv", "truth.csv"};
+constexpr const char* kFiles[] = {"imu.csv",      "detections.csv", "camera.yaml",
+                                  "subject.yaml", "states.csv",     "truth.csv"};
 
 // Writes the sections of `text` into `dir` (emptied first).
 void unpack(std::string_view text, const std::filesystem::path& dir) {
@@ -50,11 +51,13 @@ bool names_a_file(std::string_view what, const std::filesystem::path& dir) {
   return false;
 }
 
-void check_stored(const std::filesystem::path& db_path, const store::ImportResult& r, const std::filesystem::path& dir) {
+void check_stored(const std::filesystem::path& db_path, const store::ImportResult& r,
+                  const std::filesystem::path& dir) {
   const auto folder = io::read_session_folder(dir);
   store::Database db(db_path, store::OpenOptions::watcher());
   const auto data = store::load_session(db, r.key);
-  fuzz::require(data.imu.size() == folder.imu.size() && r.imu == folder.imu.size(), "import: IMU samples lost");
+  fuzz::require(data.imu.size() == folder.imu.size() && r.imu == folder.imu.size(),
+                "import: IMU samples lost");
   fuzz::require(data.detections.size() == folder.detections.size(), "import: detections lost");
   fuzz::require(data.states.size() == r.states, "import: arm states lost");
   for (size_t i = 0; i < data.imu.size(); ++i) {
@@ -81,7 +84,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     r = store::import_session_folder(db, dir, o);
   } catch (const io::FormatError& e) {
-    fuzz::require(names_a_file(e.what(), dir), std::string("import: the error does not name the file and place: ") + e.what());
+    fuzz::require(names_a_file(e.what(), dir),
+                  std::string("import: the error does not name the file and place: ") + e.what());
     return 0;
   }
   check_stored(db, r, dir);

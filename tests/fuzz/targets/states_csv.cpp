@@ -7,9 +7,9 @@ namespace {
 bool same(const est::ArmEstimate& x, const est::ArmEstimate& y) {
   using fuzz::same_bits;
   using fuzz::same_matrix;
-  return same_bits(x.t, y.t) && same_matrix(x.p_wrist_W, y.p_wrist_W) && same_matrix(x.p_elbow_W, y.p_elbow_W) &&
-         same_matrix(x.p_shoulder_W, y.p_shoulder_W) && same_matrix(x.v_wrist_W, y.v_wrist_W) &&
-         same_matrix(x.cov_wrist_W, y.cov_wrist_W) &&
+  return same_bits(x.t, y.t) && same_matrix(x.p_wrist_W, y.p_wrist_W) &&
+         same_matrix(x.p_elbow_W, y.p_elbow_W) && same_matrix(x.p_shoulder_W, y.p_shoulder_W) &&
+         same_matrix(x.v_wrist_W, y.v_wrist_W) && same_matrix(x.cov_wrist_W, y.cov_wrist_W) &&
          same_bits(x.angles.elbow_flexion_deg, y.angles.elbow_flexion_deg) &&
          same_bits(x.angles.shoulder_elevation_deg, y.angles.shoulder_elevation_deg) &&
          same_bits(x.angles.shoulder_plane_deg, y.angles.shoulder_plane_deg) &&
