@@ -16,6 +16,7 @@ constexpr const char* kArmStatePrefix = "armtrack/arm_state/";
 SessionStatus status_of(const std::string& s, bool closed) {
   if (s == "complete") return SessionStatus::kComplete;
   if (s == "interrupted") return SessionStatus::kInterrupted;
+  if (s == "incomplete") return SessionStatus::kIncomplete;
   if (s == "open") return SessionStatus::kOpen;
   return closed ? SessionStatus::kComplete : SessionStatus::kInterrupted;  // another writer's file
 }

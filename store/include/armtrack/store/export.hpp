@@ -47,6 +47,19 @@ struct SessionData {
 SessionData load_session(const Database& db, SessionKey key, const std::string& track = "",
                          bool every_stream = false);
 
+/// What salvage_session() could not read (rows on damaged pages, counted per table; a rowid
+/// window's damaged rows are counted one by one).
+struct SalvageReport {
+  std::size_t unreadable_imu = 0, unreadable_detections = 0, unreadable_states = 0;
+  bool tracks_unreadable = false;  ///< the arm-state tracks table itself is damaged: no states
+  std::size_t total() const { return unreadable_imu + unreadable_detections + unreadable_states; }
+};
+
+/// load_session() for a damaged store (opened without its integrity check, see OpenOptions::watcher):
+/// every row that can still be read, in time order; what cannot is counted into `report`.
+SessionData salvage_session(const Database& db, SessionKey key, const std::string& track = "",
+                            SalvageReport* report = nullptr);
+
 void export_session(const SessionData& data, ExportFormat format, const std::filesystem::path& out);
 /// Loads what `format` needs of a session and writes it: the one call behind `armtrack sessions
 /// export` and the portal's downloads. Returns what was loaded (for the caller's message).
