@@ -14,8 +14,12 @@ std::string yes_no(bool v, const char* yes, const char* no) {
 
 std::string link_text(const LiveStatus& s) {
   for (const auto& n : s.nodes)
-    if (n.node == "link") return esc(n.status.empty() ? (n.alive ? "connected" : "offline") : n.status);
-  return "<span class=\"note\">no link report (local bus)</span>";
+    if (n.node == "link") {
+      const bool fine = n.alive && (n.status.empty() || n.status.rfind("connected", 0) == 0);
+      return std::string("<span class=\"") + (fine ? "ok" : "warn") + "\">" +
+             esc(n.status.empty() ? (n.alive ? "connected" : "no news") : n.status) + "</span>";
+    }
+  return "<span class=\"note\">none (home's own bus)</span>";
 }
 
 const std::string kNoBus =
@@ -38,25 +42,27 @@ Response live_list_page(Ctx& c) {
     rows += "<tr><th scope=\"row\"><a href=\"/patients/" + url_part(code) + "/live\">" + esc(code) +
             "</a></th><td>" + esc(s.session) + (s.playback ? " (playback)" : "") + "</td><td>" +
             (s.online ? yes_no(true, "online", "") : yes_no(false, "", "patient offline")) + "</td><td>" +
-            (s.shown == LiveTrack::kLagged ? "lagged (smoothed over the last moments)" : "causal") +
-            "</td><td class=\"n\">" + num("%.0f Hz", t.rate_hz) + " of " + num("%.0f", t.expected_rate_hz) +
+            (s.shown == LiveTrack::kLagged ? "smoothed, slightly behind" : "as measured") +
+            "</td><td class=\"n\">" + num("%.0f", t.rate_hz) + " of " + num("%.0f", t.expected_rate_hz) +
             "</td><td class=\"n\">" + std::to_string(t.deadline_missed) + "</td><td>" +
-            yes_no(t.alive, "alive", "lost") + "</td><td>" + esc(s.last ? mode_text(s.last->flags) : "") +
-            "</td><td>" + link_text(s) + "</td></tr>\n";
+            yes_no(t.alive, "sending", "stopped") + "</td><td>" +
+            esc(s.last ? mode_text(s.last->flags) : "") + "</td><td>" + link_text(s) + "</td></tr>\n";
   }
   if (n == 0) {
     b += "<p>None of your patients is in a session right now.</p>\n";
   } else {
     b += "<table class=\"grid\" id=\"live\"><caption class=\"sr\">Sessions running now</caption><thead><tr>"
          "<th scope=\"col\">Patient</th><th scope=\"col\">Session</th><th scope=\"col\">State</th>"
-         "<th scope=\"col\">Track shown</th><th scope=\"col\">Arm states</th><th scope=\"col\">Deadlines "
-         "missed</th>"
-         "<th scope=\"col\">Liveliness</th><th scope=\"col\">Tracking</th><th scope=\"col\">Home "
+         "<th scope=\"col\">Arm shown</th><th scope=\"col\">Updates a second</th><th scope=\"col\">Late "
+         "updates</th>"
+         "<th scope=\"col\">Home system</th><th scope=\"col\">Tracking</th><th scope=\"col\">Home "
          "link</th></tr></thead>"
          "<tbody>\n" +
          rows + "</tbody></table>\n";
   }
-  b += "<p class=\"note\">As of " + when(now) + ". <a href=\"/live\">Refresh</a></p>\n";
+  b += "<p class=\"note\">As of " + when(now) +
+       ". <a href=\"/live\">Refresh</a>. Late updates: how often the arm position came more "
+       "than 50 ms after the one before (DDS deadline misses).</p>\n";
   c.audit("view live list", "ok");
   return html_response(200, layout(c, {"Live now", "live", b, {}}));
 }
@@ -78,12 +84,14 @@ Response live_page(Ctx& c) {
       "</canvas>\n<dl class=\"readout\"><dt>Elbow flexion</dt><dd id=\"r-flexion\">\xE2\x80\x93</dd>"
       "<dt>Shoulder elevation</dt><dd id=\"r-elevation\">\xE2\x80\x93</dd><dt>Plane of elevation</dt>"
       "<dd id=\"r-plane\">\xE2\x80\x93</dd><dt>Shoulder rotation</dt><dd id=\"r-rotation\">\xE2\x80\x93</dd>"
-      "<dt>Tracking</dt><dd id=\"r-mode\">\xE2\x80\x93</dd><dt>Track</dt><dd id=\"r-track\">\xE2\x80\x93</dd>"
-      "<dt>Display delay</dt><dd id=\"r-delay\">\xE2\x80\x93</dd></dl></div>\n"
-      "<h2>Streams and nodes</h2>\n<table class=\"grid\" id=\"qos\"><caption class=\"sr\">Quality of service "
-      "of "
-      "the streams</caption><thead><tr><th scope=\"col\">Stream</th><th scope=\"col\">Rate</th>"
-      "<th scope=\"col\">Deadlines missed</th><th scope=\"col\">Liveliness</th><th "
+      "<dt>Tracking</dt><dd id=\"r-mode\">\xE2\x80\x93</dd><dt>Arm shown</dt><dd "
+      "id=\"r-track\">\xE2\x80\x93</dd>"
+      "<dt>Last update</dt><dd id=\"r-age\">\xE2\x80\x93</dd>"
+      "<dt>Delay to screen</dt><dd id=\"r-delay\">\xE2\x80\x93</dd></dl></div>\n"
+      "<h2>Connection details</h2>\n<table class=\"grid\" id=\"qos\"><caption class=\"sr\">What arrives from "
+      "the patient's home</caption><thead><tr><th scope=\"col\">Data</th><th scope=\"col\">Updates a "
+      "second</th>"
+      "<th scope=\"col\">Late updates</th><th scope=\"col\">Sender</th><th "
       "scope=\"col\">Status</th></tr>"
       "</thead><tbody id=\"qos-rows\"><tr><td colspan=\"5\">waiting for the first "
       "report</td></tr></tbody></table>\n"

@@ -54,7 +54,9 @@ describe('the live page in a browser', () => {
     console.log(`# live: publication -> drawn, ${lat.length} frames: p50 ${p50.toFixed(1)} ms, p99 ${p99.toFixed(1)} ms (loaded machine)`);
     assert.ok(p50 < 250, `p50 ${p50} ms`);
     assert.match(await page.textContent('#link-state'), /connected/);
-    assert.match(await page.textContent('#qos-rows'), /arm state \(causal, shown\)/);
+    assert.match(await page.textContent('#qos-rows'), /as measured \(causal track\), shown/);
+    assert.match(await page.textContent('#live-state'), /^Live \u2013 last arm update [01] s ago$/);
+    assert.match(await page.textContent('#r-age'), /^[01] s ago$/);
     assert.deepEqual(await seriousViolations(page), []);
     await screenshot(page, 'live');
   });
@@ -86,7 +88,14 @@ describe('the live page in a browser', () => {
   it('says "patient offline" when the states stop', async () => {
     await causal.done;
     await page.waitForFunction(() => /Patient offline/.test(document.getElementById('live-state').textContent), null, { timeout: 10000 });
-    await page.waitForFunction(() => /lost/.test(document.getElementById('qos-rows').textContent), null, { timeout: 5000 });
+    await page.waitForFunction(() => /stopped/.test(document.getElementById('qos-rows').textContent), null, { timeout: 5000 });
+    // The arm left on screen is said to be old, with the time it was received, and its age grows.
+    const banner = await page.textContent('#live-state');
+    assert.match(banner, /^Patient offline since \d\d:\d\d:\d\d UTC: no arm data is arriving\. The arm shows the last position received \(\d+ s ago\)\.$/);
+    assert.equal(await page.$eval('#r-age', (e) => e.classList.contains('uncertain')), true);
+    const age0 = parseInt(await page.textContent('#r-age'), 10);
+    await sleep(2100);
+    assert.ok(parseInt(await page.textContent('#r-age'), 10) >= age0 + 2, await page.textContent('#r-age'));
     await screenshot(page, 'live-offline');
   });
 
@@ -95,14 +104,16 @@ describe('the live page in a browser', () => {
     await page.waitForFunction(() => window.armtrackLive && window.armtrackLive.drawn > 20, null, { timeout: 20000 });
     assert.match(await page.textContent('#r-track'), /lagged/);
     await page.waitForFunction(() => /catching up/.test(document.getElementById('link-state').textContent), null, { timeout: 5000 });
-    assert.match(await page.textContent('#qos-rows'), /arm state \(lagged, shown\)/);
+    assert.match(await page.textContent('#qos-rows'), /smoothed \(lagged track\), shown/);
+    // A link that is not plainly connected is said in the banner, not only in the table.
+    assert.match(await page.textContent('#live-state'), /^Live, but the link from the patient's home says "catching up: 1200 samples outstanding": what you see may be late or incomplete\.$/);
     await screenshot(page, 'live-lagged');
   });
 
   it('lists the sessions running now with their QoS state', async () => {
     await page.goto(`${portal.url}/live`);
     const rows = await page.$$eval('#live tbody tr', (trs) => trs.map((tr) => tr.textContent));
-    assert.ok(rows.some((r) => r.includes('LIVE2') && r.includes('online') && r.includes('lagged')), rows.join('\n'));
+    assert.ok(rows.some((r) => r.includes('LIVE2') && r.includes('online') && r.includes('smoothed')), rows.join('\n'));
     assert.ok(rows.some((r) => r.includes('LIVE1') && r.includes('patient offline')), rows.join('\n'));
     assert.deepEqual(await seriousViolations(page), []);
     await screenshot(page, 'live-list');

@@ -1,6 +1,9 @@
 // The live page: the patient's arm over Server-Sent Events (the session cookie rides along; no token
 // in the address). The browser reconnects by itself after a drop and sends the id of the last state
 // it got (Last-Event-ID): the portal sends what was missed. "Patient offline" when the states stop.
+// What the clinician sees must never look fresher than it is: one function (judge) decides the
+// banner from the connection, the age of the newest arm state, the patient's state and the home
+// link, and the arm is greyed out whenever it is not current.
 import { ArmView, showAngles } from '/assets/js/arm3d.js';
 import { readData } from '/assets/js/charts.js';
 
@@ -12,6 +15,12 @@ const stats = { received: 0, drawn: 0, gaps: 0, missedByServer: 0, reconnects: 0
 window.armtrackLive = stats;
 let pending = null;
 let ended = false;
+let connected = false;   // the event stream is open
+let droppedAt = 0;       // Date.now() when it dropped (a planned reconnection takes ~0.5 s)
+let lastState = null;    // newest arm state drawn (null before the first)
+let lastStateAt = 0;     // Date.now() when it arrived
+let status = null;       // newest status report from the portal
+const STALE_MS = 1000;   // no arm state this long: the arm shown is not current
 
 function banner(text, kind) {
   const b = $('live-state');
@@ -27,7 +36,8 @@ function drawPending() {
   pending = null;
   const uncertain = showAngles(s);
   view.show(s, uncertain);
-  $('r-track').textContent = s.track === 'lagged' ? `lagged (${s.lag.toFixed(2)} s behind, smoothed)` : 'causal (as measured)';
+  lastState = s;
+  $('r-track').textContent = s.track === 'lagged' ? `smoothed, ${s.lag.toFixed(2)} s behind (lagged track)` : 'as measured (causal track)';
   const delay = nowMs() - s.t;
   stats.latencies.push(delay);
   if (stats.latencies.length > 5000) stats.latencies.shift();
@@ -37,14 +47,51 @@ function drawPending() {
     const sorted = [...stats.latencies].sort((a, b) => a - b);
     $('r-delay').textContent = `${sorted[Math.floor(sorted.length / 2)].toFixed(0)} ms`;
   }
-  if (uncertain) banner('Live \u2013 uncertain: two arm poses fit what the camera sees; the arm is greyed out', 'uncertain');
-  else if (stats.online) banner('Live', 'online');
+  judge();
+}
+
+const clock = (ms) => new Date(ms).toISOString().slice(11, 19) + ' UTC';
+const ago = (ms) => (ms < 60000 ? `${(ms / 1000).toFixed(0)} s` : `${Math.floor(ms / 60000)} min`);
+
+/// The home link's trouble in plain words, or '' when it is fine (or there is no link: local bus).
+function linkTrouble() {
+  const l = status && status.link;
+  if (!l) return '';
+  if (!l.alive || l.age_s > 5) return `no news from the patient's home link for ${ago(Math.max(l.age_s, 0) * 1000)}`;
+  if (l.status && !/^connected/i.test(l.status)) return `the link from the patient's home says "${l.status}"`;
+  return '';
+}
+
+/// Decides the banner and whether the arm shown is current; called on every state, report and tick.
+function judge() {
+  if (ended) return;
+  const now = Date.now();
+  const age = lastStateAt ? now - lastStateAt : Infinity;
+  const stale = age > STALE_MS || (status !== null && !status.online);
+  const since = lastState ? ` The arm shows the last position received, at ${clock(lastStateAt)} (${ago(age)} ago).` : '';
+  $('r-age').textContent = lastState ? `${ago(age)} ago` : 'none yet';
+  $('r-age').classList.toggle('uncertain', stale);
+  if (lastState) view.show(lastState, stale || (lastState.flags & 32) !== 0);
+  const link = linkTrouble();
+  if (!connected && now - droppedAt > STALE_MS) return banner(`Connection to the portal lost: reconnecting\u2026${since}`, 'offline');
+  if (status && !status.online) {
+    const off = status.offline_since_ms ? ` since ${clock(status.offline_since_ms)}` : '';
+    const last = lastState ? ` The arm shows the last position received (${ago(age)} ago).` : '';
+    return banner(status.session ? `Patient offline${off}: no arm data is arriving.${last}${link ? ` Also ${link}.` : ''}`
+      : 'Patient offline: no session running', 'offline');
+  }
+  if (!lastState) return banner('Connected: waiting for the first arm data\u2026', 'uncertain');
+  if (stale) return banner(`No arm data for ${ago(age)}.${since}${link ? ` Cause: ${link}.` : ''}`, 'offline');
+  if (link) return banner(`Live, but ${link}: what you see may be late or incomplete.`, 'uncertain');
+  if ((lastState.flags & 32) !== 0) return banner('Live \u2013 uncertain: two arm poses fit what the camera sees; the arm is greyed out', 'uncertain');
+  return banner(`Live \u2013 last arm update ${ago(age)} ago`, 'online');
 }
 
 function onState(ev) {
   const s = JSON.parse(ev.data);
   stats.received++;
-  stats.lastEventAt = Date.now();
+  stats.lastEventAt = lastStateAt = Date.now();
+  connected = true;
   if (stats.lastSeq !== null && s.seq > stats.lastSeq + 1) stats.gaps += s.seq - stats.lastSeq - 1;
   if (stats.lastSeq === null || s.seq > stats.lastSeq) stats.lastSeq = s.seq;
   if (stats.lastDropAt !== null) {
@@ -66,10 +113,8 @@ function onStatus(ev) {
   const st = JSON.parse(ev.data);
   stats.lastEventAt = Date.now();
   stats.online = st.online;
-  if (!st.online) {
-    const since = st.offline_since_ms ? new Date(st.offline_since_ms).toISOString().slice(11, 19) + ' UTC' : '';
-    banner(st.session ? `Patient offline${since ? ' since ' + since : ''}` : 'Patient offline: no session running', 'offline');
-  }
+  status = st;
+  connected = true;
   const rows = $('qos-rows');
   rows.replaceChildren();
   const add = (name, rate, deadline, alive, status) => {
@@ -77,28 +122,33 @@ function onStatus(ev) {
     const th = document.createElement('th');
     th.scope = 'row';
     th.textContent = name;
-    tr.append(th, cell(rate, 'n'), cell(deadline, 'n'), cell(alive, alive === 'alive' ? 'ok' : 'warn'), cell(status));
+    tr.append(th, cell(rate, 'n'), cell(deadline, 'n'), cell(alive, alive === 'sending' ? 'ok' : 'warn'), cell(status));
     rows.append(tr);
   };
   for (const k of ['causal', 'lagged']) {
     const t = st[k];
     if (!t.present) continue;
-    add(`arm state (${k}${st.shown === k ? ', shown' : ''})`, `${t.rate_hz.toFixed(0)} of ${t.expected_hz.toFixed(0)} Hz`,
-      String(t.deadline_missed), t.alive ? 'alive' : 'lost', t.age_s >= 0 ? `last ${t.age_s.toFixed(1)} s ago` : '');
+    const what = k === 'lagged' ? 'Arm position, smoothed (lagged track)' : 'Arm position, as measured (causal track)';
+    add(`${what}${st.shown === k ? ', shown' : ''}`, `${t.rate_hz.toFixed(0)} of ${t.expected_hz.toFixed(0)}`,
+      String(t.deadline_missed), t.alive ? 'sending' : 'stopped', t.age_s >= 0 ? `last ${t.age_s.toFixed(1)} s ago` : '');
   }
   for (const n of st.nodes) {
-    add(`${n.node}: ${n.topic}`, `${n.rate_hz.toFixed(0)} of ${n.expected_hz.toFixed(0)} Hz`, String(n.deadline_missed),
-      n.alive ? 'alive' : 'lost', n.status);
+    add(n.node === 'link' ? `Link from the home (${n.topic})` : `${n.node}: ${n.topic}`,
+      `${n.rate_hz.toFixed(0)} of ${n.expected_hz.toFixed(0)}`, String(n.deadline_missed), n.alive ? 'sending' : 'stopped', n.status);
   }
-  if (!rows.children.length) add('no stream yet', '', '', '', '');
-  $('link-state').textContent = st.link ? `${st.link.status || (st.link.alive ? 'connected' : 'offline')}` : 'no link report (local bus)';
+  if (!rows.children.length) add('no data yet', '', '', '', '');
+  const trouble = linkTrouble();
+  $('link-state').textContent = st.link ? (trouble || st.link.status || 'connected') : 'no link report (this portal reads the home\'s own bus)';
+  $('link-state').className = trouble ? 'warn' : '';
+  judge();
 }
 
 function connect() {
   const es = new EventSource(data.events);
   es.addEventListener('open', () => {
     stats.opens++;
-    if (stats.online !== false) banner('Live', 'online');
+    connected = true;
+    judge();
   });
   es.addEventListener('message', onState);
   es.addEventListener('status', onStatus);
@@ -113,14 +163,20 @@ function connect() {
     if (ended) return;
     stats.reconnects++;
     if (stats.lastDropAt === null) stats.lastDropAt = Date.now();
-    banner('Connection to the portal lost: reconnecting\u2026', 'offline');
+    if (connected) droppedAt = Date.now();
+    connected = false;
+    judge();
   });
   return es;
 }
 
 connect();
 setInterval(() => {
-  if (!ended && stats.lastEventAt && Date.now() - stats.lastEventAt > 3000)
-    banner(`No news from the portal for ${((Date.now() - stats.lastEventAt) / 1000).toFixed(0)} s: reconnecting\u2026`, 'offline');
-}, 1000);
+  // The portal reports at least once a second: three seconds of silence is a dead connection.
+  if (!ended && connected && stats.lastEventAt && Date.now() - stats.lastEventAt > 3000) {
+    connected = false;
+    droppedAt = stats.lastEventAt;
+  }
+  judge();
+}, 250);
 document.body.dataset.ready = '1';
