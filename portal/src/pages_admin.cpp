@@ -21,8 +21,9 @@ std::string button(const Ctx& c, const std::string& action, const std::string& a
 }  // namespace
 
 Response admin_page(Ctx& c) {
-  std::string rows;
+  std::string rows, names;
   for (const auto& a : c.app.index().accounts()) {
+    names += "<option>" + esc(a.name) + "</option>";
     std::string assigned;
     for (const auto& p : c.app.index().assigned(a.id))
       assigned += "<li>" + esc(p) + " " +
@@ -30,7 +31,9 @@ Response admin_page(Ctx& c) {
                   "</li>";
     rows += "<tr><th scope=\"row\">" + esc(a.name) + "</th><td>" + to_string(a.role) + "</td><td>" +
             (a.disabled ? "<span class=\"warn\">disabled</span>" : "active") + " " +
-            button(c, a.disabled ? "enable" : "disable", a.name, "", a.disabled ? "Enable" : "Disable") +
+            (a.id == c.who->account.id ? std::string("(you)")
+                                       : button(c, a.disabled ? "enable" : "disable", a.name, "",
+                                                a.disabled ? "Enable" : "Disable")) +
             "</td><td><ul class=\"plain\">" + assigned + "</ul></td></tr>\n";
   }
   std::string options;
@@ -44,7 +47,10 @@ Response admin_page(Ctx& c) {
       "<h2>Assign a patient</h2>\n<form method=\"post\" action=\"/admin/accounts\" class=\"settings\">" +
       csrf_field(c) +
       "<input type=\"hidden\" name=\"action\" value=\"assign\"><div><label for=\"a-account\">"
-      "Account</label><input id=\"a-account\" name=\"account\" required maxlength=\"64\"></div><div>"
+      "Account</label><input id=\"a-account\" name=\"account\" list=\"names\" required "
+      "maxlength=\"64\"><datalist id=\"names\">" +
+      names +
+      "</datalist></div><div>"
       "<label for=\"a-patient\">Patient code</label><input id=\"a-patient\" name=\"patient\" list=\"codes\" "
       "required maxlength=\"64\"><datalist id=\"codes\">" +
       options +
@@ -86,7 +92,8 @@ Response asset(Ctx& c) {
   const auto& rel = c.params.at("*");
   const auto base = c.app.options().assets;
   const auto file = (base / rel).lexically_normal();
-  const auto root = base.lexically_normal().string();
+  auto root = base.lexically_normal().string();
+  if (root.empty() || root.back() != '/') root += '/';  // "web2/x" does not start with "web/"
   if (file.string().rfind(root, 0) != 0 || !std::filesystem::is_regular_file(file)) return not_found();
   const auto ext = file.extension().string();
   const char* type = ext == ".js"    ? "text/javascript; charset=utf-8"

@@ -1,6 +1,6 @@
 // The clinician portal in a real browser (Debian's chromium, playwright-core): sign in, the
 // patients list, an unassigned patient, a patient's progress, a session's report with its 3D replay
-// and downloads, the account page; axe-core on every page; screenshots in build/test-output/portal.
+// and downloads, the account page, the admin's accounts page; axe-core on every page; screenshots in build/test-output/portal.
 import { after, before, describe, it } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
@@ -20,6 +20,7 @@ before(async () => {
   run('armtrack', ['sim', '--pattern', 'circle', '--duration', '12', '-o', path.join(dir, 'sim')]);
   run('armtrack', ['sessions', 'import', path.join(dir, 'sim'), '--patient', 'P001', '--pattern', 'circle', '--db', db]);
   addUser(state, 'nurse', PASSWORD, ['P001', 'P002']);
+  addUser(state, 'head', PASSWORD, [], 'admin');
   portal = await startPortal({ db, state, args: ['--no-live', '--sync-interval', '1'] });
   b = await browser();
   page = await b.context.newPage();
@@ -182,6 +183,27 @@ describe('the portal in a browser', () => {
     assert.match(await page.textContent('main'), /You are signed out/);
     const r = await page.goto(`${portal.url}/patients/P001`);
     assert.equal(r.status(), 401);
+  });
+
+  it('lets an admin assign a patient and disable an account, on the accounts page', async () => {
+    await signIn(page, portal.url, 'head', PASSWORD);
+    await page.goto(`${portal.url}/admin/accounts`);
+    const row = (name) => page.textContent(`main tr:has(th:text-is("${name}"))`);
+    assert.match(await row('nurse'), /clinician\s*active.*P001.*P002/s);
+    assert.doesNotMatch(await row('nurse'), /P003/);
+    await page.fill('#a-account', 'nurse');
+    await page.fill('#a-patient', 'P003');
+    await Promise.all([page.waitForNavigation(), page.click('main form.settings button[type=submit]')]);
+    assert.match(await row('nurse'), /P003/);
+    await Promise.all([page.waitForNavigation(), page.click('main tr:has(th:text-is("nurse")) button:text-is("Disable")')]);
+    assert.match(await row('nurse'), /disabled/);
+    assert.deepEqual(await seriousViolations(page), []);
+    await screenshot(page, 'admin');
+    await Promise.all([page.waitForNavigation(), page.click('main tr:has(th:text-is("nurse")) button:text-is("Enable")')]);
+    assert.match(await row('nurse'), /active/);
+    // An admin sees no patient data unless assigned: P001 is the nurse's, not the admin's.
+    const r = await page.goto(`${portal.url}/patients/P001`);
+    assert.equal(r.status(), 404);
     assert.deepEqual(b.errors, []);
   });
 });
