@@ -30,20 +30,6 @@ nlohmann::json track_json(const TrackState& t, std::int64_t now_ns) {
 }
 }  // namespace
 
-StreamCursor parse_event_id(const std::string& id) {
-  StreamCursor c;
-  const auto a = id.find('/');
-  const auto b = a == std::string::npos ? a : id.find('/', a + 1);
-  if (b == std::string::npos || b != a + 2 || (id[a + 1] != 'c' && id[a + 1] != 'l')) return c;
-  const auto seq = id.substr(b + 1);
-  if (seq.empty() || seq.size() > 19 || seq.find_first_not_of("0123456789") != std::string::npos) return c;
-  c.session = id.substr(0, a);
-  c.track = id[a + 1] == 'l' ? LiveTrack::kLagged : LiveTrack::kCausal;
-  c.after_seq = std::stoull(seq);
-  c.valid = !c.session.empty() && c.session.size() <= 64;
-  return c;
-}
-
 std::string event_id(const LiveSample& s) {
   return s.session + (s.track == LiveTrack::kLagged ? "/l/" : "/c/") + std::to_string(s.seq);
 }

@@ -9,20 +9,14 @@
 // The stream re-checks the sign-in and the assignment every live_recheck, and closes after
 // live_max_duration (the browser reconnects at once and resumes).
 #include <armtrack/portal/app.hpp>
+#include <armtrack/portal/parse.hpp>
 
 #include <mutex>
 
 namespace armtrack::portal::detail {
 
-struct StreamCursor {
-  std::string session;
-  LiveTrack track = LiveTrack::kCausal;
-  std::uint64_t after_seq = 0;
-  bool valid = false;
-};
-
-/// "SESSION/c/SEQ" -> cursor; invalid for anything else.
-StreamCursor parse_event_id(const std::string& id);
+using portal::parse_event_id;  // parse.hpp: the Last-Event-ID header is outside input
+using portal::StreamCursor;
 std::string event_id(const LiveSample& s);
 /// One arm state as the event's JSON.
 std::string sample_json(const LiveSample& s);

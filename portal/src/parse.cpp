@@ -172,6 +172,20 @@ std::optional<std::string> parse_origin(std::string_view header) {
 
 std::string media_type(std::string_view header) { return lower(trim(header.substr(0, header.find(';')))); }
 
+StreamCursor parse_event_id(std::string_view id) {
+  StreamCursor c;
+  const auto a = id.find('/');
+  const auto b = a == std::string_view::npos ? a : id.find('/', a + 1);
+  if (b == std::string_view::npos || b != a + 2 || (id[a + 1] != 'c' && id[a + 1] != 'l')) return c;
+  const auto seq = parse_u64(id.substr(b + 1));
+  if (!seq) return c;
+  c.session = std::string(id.substr(0, a));
+  c.track = id[a + 1] == 'l' ? LiveTrack::kLagged : LiveTrack::kCausal;
+  c.after_seq = *seq;
+  c.valid = !c.session.empty() && c.session.size() <= 64;
+  return c;
+}
+
 bool safe_header_value(std::string_view value) {
   return std::none_of(value.begin(), value.end(), [](char c) { return c == '\r' || c == '\n' || c == '\0'; });
 }

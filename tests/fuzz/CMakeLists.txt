@@ -53,5 +53,13 @@ else()
 endif()
 armtrack_fuzz_target(frames_csv ${vision_csv})
 armtrack_fuzz_target(colour_samples_csv ${vision_csv})
-# The portal's request and form parsing (issue 15) gets its harness here once portal/ is on main:
-# armtrack_fuzz_target(portal_request armtrack_portal), seeds in corpus/portal_request/.
+# The portal's request parsers (issue 15): the fuzz build compiles only portal/src/parse.cpp instead
+# of the whole portal (Beast, OpenSSL, Argon2, PostgreSQL, DDS).
+if(ARMTRACK_FUZZ)
+  add_library(armtrack_fuzz_portal_parse STATIC ${PROJECT_SOURCE_DIR}/portal/src/parse.cpp)
+  target_include_directories(armtrack_fuzz_portal_parse PUBLIC ${PROJECT_SOURCE_DIR}/portal/include)
+  set(portal_parse armtrack_fuzz_portal_parse)
+else()
+  set(portal_parse armtrack_portal)
+endif()
+armtrack_fuzz_target(portal_request ${portal_parse})

@@ -1,13 +1,16 @@
 #pragma once
 // Small pure parsers over untrusted request text: targets, percent-encoding, query strings and
-// forms, cookies, Range, Origin, media types. Each takes a string_view and never throws; the fuzz
-// targets (#19) call them directly. Limits: every list parser stops at kMaxItems items.
+// forms, cookies, Range, Origin, media types, the live stream's Last-Event-ID. Each takes a
+// string_view and never throws; the fuzz target tests/fuzz/targets/portal_request.cpp calls them. Limits:
+// every list parser stops at kMaxItems items.
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include <armtrack/portal/live.hpp>
 
 namespace armtrack::portal {
 
@@ -65,6 +68,17 @@ std::optional<std::string> parse_origin(std::string_view header);
 
 /// The media type of a Content-Type header without parameters, lower-cased ("text/html").
 std::string media_type(std::string_view header);
+
+/// Where a live event stream resumes: after `after_seq` of `track` of `session`.
+struct StreamCursor {
+  std::string session;
+  LiveTrack track = LiveTrack::kCausal;
+  std::uint64_t after_seq = 0;
+  bool valid = false;
+};
+
+/// A Last-Event-ID "SESSION/c/SEQ" (c causal, l lagged) -> cursor; invalid for anything else.
+StreamCursor parse_event_id(std::string_view id);
 
 /// True for header names/values that may be sent back (no CR, LF or NUL).
 bool safe_header_value(std::string_view value);
