@@ -118,7 +118,8 @@ std::string sessions_table(const std::string& code, const std::vector<SessionSum
     h += "<tr><th scope=\"row\"><a href=\"" + patient_url(code) + "/sessions/" + url_part(s.session_id) +
          "\">" + when(s.t_start_ns) + "</a>" +
          (s.status == "open" ? " <span class=\"tag\">recording</span>" : "") +
-         (s.status == "interrupted" ? " <span class=\"tag warn\">interrupted</span>" : "") + "</th><td>" +
+         (s.status == "interrupted" ? " <span class=\"tag warn\">interrupted</span>" : "") +
+         (s.status == "incomplete" ? " <span class=\"tag warn\">incomplete</span>" : "") + "</th><td>" +
          esc(s.pattern.empty() ? "\xE2\x80\x93" : s.pattern) + "</td><td class=\"n\">" +
          duration_text(s.duration_s) + "</td>" + cell("%.0f\xC2\xB0", s.elbow_rom_deg) +
          cell("%.0f\xC2\xB0", s.elbow_max_deg) + cell("%.0f\xC2\xB0", s.shoulder_range_deg) +

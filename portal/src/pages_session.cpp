@@ -12,6 +12,17 @@ namespace armtrack::portal::detail {
 
 namespace {
 
+/// The store's session status in a clinician's words.
+std::string recording_text(const std::string& status) {
+  if (status == "complete") return "recording complete";
+  if (status == "open") return "still recording";
+  if (status == "interrupted")
+    return "<span class=\"warn\">recording interrupted: the recorder stopped early</span>";
+  if (status == "incomplete")
+    return "<span class=\"warn\">recording incomplete: some measurements were lost while recording</span>";
+  return "recording " + esc(status);
+}
+
 std::string session_url(const Ctx& c) {
   return "/patients/" + url_part(c.target.patient) + "/sessions/" + url_part(c.target.session);
 }
@@ -120,7 +131,7 @@ Response session_page(Ctx& c) {
   std::string b = "<p class=\"crumbs\"><a href=\"/patients/" + url_part(c.target.patient) + "\">Patient " +
                   esc(c.target.patient) + "</a></p>\n<h1>Session of " + when(s.t_start_ns) +
                   "</h1>\n<p class=\"sub\">" + esc(s.pattern.empty() ? "exercise not stated" : s.pattern) +
-                  " &middot; " + duration_text(s.duration_s) + " &middot; recording " + esc(s.status) +
+                  " &middot; " + duration_text(s.duration_s) + " &middot; " + recording_text(s.status) +
                   " &middot; positions from the <b>" + esc(track_name.empty() ? "no" : track_name) +
                   "</b> track" +
                   (track_name == "smoothed" ? " (the offline smoother)"

@@ -10,6 +10,7 @@ export function lineChart(el, x, series, { xTime = false, yLabel = '', points = 
   const opts = {
     width, height: 230,
     scales: { x: { time: xTime } },
+    legend: { live: false },  // names only: '--' beside each until hovered read as missing data
     axes: [{ }, { label: yLabel, size: 60 }],
     series: [{}, ...series.map((s, i) => ({
       label: s.label, stroke: palette[i % palette.length], width: 2, spanGaps: true,
