@@ -20,6 +20,7 @@ let droppedAt = 0;       // Date.now() when it dropped (a planned reconnection t
 let lastState = null;    // newest arm state drawn (null before the first)
 let lastStateAt = 0;     // Date.now() when it arrived
 let status = null;       // newest status report from the portal
+let greyed = false;      // the arm is drawn greyed out (not current, or uncertain)
 const STALE_MS = 1000;   // no arm state this long: the arm shown is not current
 
 function banner(text, kind) {
@@ -36,6 +37,7 @@ function drawPending() {
   pending = null;
   const uncertain = showAngles(s);
   view.show(s, uncertain);
+  greyed = uncertain;
   lastState = s;
   $('r-track').textContent = s.track === 'lagged' ? `smoothed, ${s.lag.toFixed(2)} s behind (lagged track)` : 'as measured (causal track)';
   const delay = nowMs() - s.t;
@@ -71,7 +73,11 @@ function judge() {
   const since = lastState ? ` The arm shows the last position received, at ${clock(lastStateAt)} (${ago(age)} ago).` : '';
   $('r-age').textContent = lastState ? `${ago(age)} ago` : 'none yet';
   $('r-age').classList.toggle('uncertain', stale);
-  if (lastState) view.show(lastState, stale || (lastState.flags & 32) !== 0);
+  const grey = stale || (lastState !== null && (lastState.flags & 32) !== 0);
+  if (lastState && grey !== greyed) {  // redrawn only when it changes: a frame costs on a slow machine
+    view.show(lastState, grey);
+    greyed = grey;
+  }
   const link = linkTrouble();
   if (!connected && now - droppedAt > STALE_MS) return banner(`Connection to the portal lost: reconnecting\u2026${since}`, 'offline');
   if (status && !status.online) {

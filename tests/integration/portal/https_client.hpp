@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +22,10 @@ namespace armtrack::portal::testing {
 class TlsConnection {
  public:
   explicit TlsConnection(int port, bool tls = true) {
+    // SSL_write on a socket the portal has closed (the slow client it drops) raises SIGPIPE, which
+    // would end the test or benchmark process without a word: a closed peer is a failed write here.
+    static const bool sigpipe_ignored = std::signal(SIGPIPE, SIG_IGN) != SIG_ERR;
+    (void)sigpipe_ignored;
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
