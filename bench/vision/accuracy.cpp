@@ -9,31 +9,46 @@
 namespace armtrack::bench {
 
 RenderedVideo render_video(const std::filesystem::path& dir, const std::string& motion, int frames,
-                           std::uint64_t seed) {
+                           std::uint64_t seed, vision::SceneKind scene) {
   const auto camera = vision::reference_webcam();
   const auto subject = vision::reference_subject();
+  const cv::Size image(camera.image_width, camera.image_height);
   vision::SceneOptions options;
   options.seed = seed;
-  vision::SceneRenderer renderer(camera, subject, options);
   RenderedVideo v;
-  v.video = dir / (motion + ".avi");
+  v.video =
+      dir /
+      (motion + (scene == vision::SceneKind::kDefault ? "" : std::string("-") + vision::scene_name(scene)) +
+       ".avi");
   std::vector<cv::Point2d> path;
+  std::vector<vision::ScenePose> poses;  // one a second, where the body is
   for (int k = 0; k < frames; ++k) {
-    const auto w = vision::arm_pose(subject, motion, k / 25.0).p_wrist_W;
+    const auto pose = vision::arm_pose(subject, motion, k / 25.0);
+    const auto& w = pose.p_wrist_W;
     path.push_back(vision::project_world(camera, {cv::Point3d(w.x(), w.y(), w.z())})[0]);
+    if (k % 25 == 0) poses.push_back(pose);
   }
-  renderer.set_distractor_px(vision::place_distractor(path, {camera.image_width, camera.image_height}, 45.0));
-  auto writer = vision::open_mjpeg_writer(v.video, 25.0, {camera.image_width, camera.image_height});
+  const auto plan =
+      vision::plan_scene(scene, path, image, vision::nominal_band_area_px(camera, options, poses.front()),
+                         25.0, vision::SceneRenderer(camera, subject, options).body_mask(poses));
+  options.distractor = plan.distractor;
+  vision::SceneRenderer renderer(camera, subject, options);
+  renderer.set_distractor_px(vision::place_distractor(path, image, 45.0));
+  renderer.set_lookalikes(plan.lookalikes);
+  auto writer = vision::open_mjpeg_writer(v.video, 25.0, image);
   const int gap1 = frames / 3, gap2 = 2 * frames / 3, gap_len = 15;
   int visible = 0;
   for (int k = 0; k < frames; ++k) {
     const double t = k / 25.0;
-    const bool occ = (k >= gap1 && k < gap1 + gap_len) || (k >= gap2 && k < gap2 + gap_len);
+    const bool occ = scene == vision::SceneKind::kLookalikeHidden
+                         ? plan.hidden(k)
+                         : (k >= gap1 && k < gap1 + gap_len) || (k >= gap2 && k < gap2 + gap_len);
     const auto f = renderer.render(vision::arm_pose(subject, motion, t), k / double(frames - 1), occ, k);
     writer.write(f.bgr);
     v.times.push_back({k, t});
     v.wrist_px.push_back(f.wrist_px);
     v.occluded.push_back(occ);
+    v.lookalikes.push_back(f.lookalike_boxes_px);
     if (!occ && f.band_pixels > 40 && v.samples.size() < 5 && visible++ % 3 == 0) {
       v.samples.push_back({k, f.band_inner_px});
     }
@@ -46,6 +61,14 @@ Score score(const RenderedVideo& v, const vision::OfflineTrack& track) {
   int since_gap = -1;  // frames since the last gap ended, -1 = reacquired or no gap yet
   for (std::size_t k = 0; k < track.frames.size(); ++k) {
     const auto& d = track.frames[k];
+    if (d.found && k < v.lookalikes.size()) {
+      const cv::Point c(cvRound(d.centroid_px.x), cvRound(d.centroid_px.y));
+      for (const auto& box : v.lookalikes[k])
+        if ((box + cv::Size(6, 6) - cv::Point(3, 3)).contains(c)) {
+          ++s.on_lookalike;
+          break;
+        }
+    }
     if (v.occluded[k]) {
       ++s.occluded;
       s.occluded_none += d.found ? 0 : 1;

@@ -16,12 +16,14 @@ struct RenderedVideo {
   std::vector<vision::ColourSample> samples;
   std::vector<cv::Point2d> wrist_px;
   std::vector<bool> occluded;
+  std::vector<std::vector<cv::Rect>> lookalikes;  ///< per frame, the look-alikes in view
 };
 
-/// Renders `frames` frames of a synthetic motion at 25 Hz with lighting drift and two occlusion
-/// gaps of 15 frames, into dir/NAME.avi.
+/// Renders `frames` frames of a synthetic motion at 25 Hz with lighting drift into dir/NAME.avi: two
+/// occlusion gaps of 15 frames, or for kLookalikeHidden the band hidden for 1 s in the middle, and
+/// the scene's look-alikes.
 RenderedVideo render_video(const std::filesystem::path& dir, const std::string& motion, int frames,
-                           std::uint64_t seed);
+                           std::uint64_t seed, vision::SceneKind scene = vision::SceneKind::kDefault);
 
 struct Score {
   std::vector<double> errors_px;          ///< visible frames with a detection
@@ -29,6 +31,7 @@ struct Score {
   int visible = 0, visible_lost = 0;
   int occluded = 0, occluded_none = 0;
   int worst_reacquire_frames = 0;  ///< frames after a gap before the first detection
+  int on_lookalike = 0;            ///< detections on a look-alike (inside its box)
 };
 
 Score score(const RenderedVideo& v, const vision::OfflineTrack& track);

@@ -10,27 +10,43 @@
 
 #include <chrono>
 #include <exception>
+#include <vector>
 
 namespace armtrack::bench {
 
-EndToEnd measure_end_to_end(const std::filesystem::path& dir, const std::string& pattern, double duration_s) {
+namespace {
+
+// Runs one of the armtrack executables next to this one; "" or why it failed.
+std::string run_tool(const std::filesystem::path& dir, const std::string& name, std::vector<std::string> args,
+                     const std::string& log) {
+  args.insert(args.begin(), live::self_dir() + "/armtrack-" + name);
+  live::Child child(name, args, (dir / log).string());
+  const int rc = child.wait(std::chrono::minutes(10));
+  if (rc == 0) return {};
+  return "armtrack-" + name + " exited with " + std::to_string(rc) + " (log " + (dir / log).string() + ")";
+}
+
+}  // namespace
+
+EndToEnd measure_end_to_end(const std::filesystem::path& dir, const std::string& pattern, double duration_s,
+                            const std::string& scene) {
   EndToEnd r;
-  const std::filesystem::path session = dir / ("e2e-" + pattern);
+  const std::string name = "e2e-" + pattern + (scene == "default" ? "" : "-" + scene);
+  const std::filesystem::path session = dir / name;
   try {
-    live::Child sim("sim",
-                    {live::self_dir() + "/armtrack-sim", "--pattern", pattern, "--duration",
-                     std::to_string(duration_s), "--seed", "1", "--video", "-o", session.string()},
-                    (dir / ("e2e-" + pattern + ".log")).string());
-    const int rc = sim.wait(std::chrono::minutes(10));
-    if (rc != 0) {
-      r.error = "armtrack-sim --video exited with " + std::to_string(rc) + " (log in " + dir.string() + ")";
-      return r;
-    }
+    std::vector<std::string> sim = {"--pattern", pattern, "--duration", std::to_string(duration_s),
+                                    "--seed",    "1",     "-o",         session.string()};
+    if (scene == "default") sim.insert(sim.end() - 2, "--video");
+    r.error = run_tool(dir, "sim", sim, name + ".log");
+    if (r.error.empty() && scene != "default")
+      r.error = run_tool(dir, "render", {session.string(), "--scene", scene}, name + "-render.log");
+    if (!r.error.empty()) return r;
     const io::SessionFolder s = io::read_session_folder(session);
-    const auto model = vision::model_from_video(
-        session / "video.avi", vision::read_colour_samples_csv(session / "colour_samples.csv"));
+    vision::OfflineOptions o;
+    o.samples = vision::read_colour_samples_csv(session / "colour_samples.csv");
+    const auto model = vision::model_from_video(session / "video.avi", o.samples);
     const auto track =
-        vision::track_video(session / "video.avi", vision::read_frames_csv(session / "frames.csv"), model);
+        vision::track_video(session / "video.avi", vision::read_frames_csv(session / "frames.csv"), model, o);
     r.frames = track.frames.size();
     for (const auto& f : track.frames) r.detections += f.found ? 1 : 0;
     io::EvalOptions eo;

@@ -14,8 +14,10 @@ struct EndToEnd {
   std::string error;                       ///< why it could not be measured (empty when it was)
 };
 
-/// Runs armtrack-sim (next to this executable) --pattern PATTERN --duration S --seed 1 --video into
-/// dir/e2e-PATTERN, then tracks and fuses in this process.
-EndToEnd measure_end_to_end(const std::filesystem::path& dir, const std::string& pattern, double duration_s);
+/// Runs armtrack-sim (next to this executable) --pattern PATTERN --duration S --seed 1 into
+/// dir/e2e-PATTERN[-SCENE] and armtrack-render --scene SCENE on it (sim --video for the default),
+/// then tracks from the colour samples and fuses in this process.
+EndToEnd measure_end_to_end(const std::filesystem::path& dir, const std::string& pattern, double duration_s,
+                            const std::string& scene = "default");
 
 }  // namespace armtrack::bench

@@ -47,32 +47,58 @@ void check(const char* what, double value, double target, bool at_most, const ch
 
 struct Accuracy {
   bench::Score pooled;
-  std::vector<bench::RenderedVideo> videos;
 };
 
-Accuracy accuracy(const fs::path& dir, const vision::TrackerOptions& options, bool print,
-                  std::vector<bench::RenderedVideo>* reuse, int frames) {
+struct Scene {
+  const char* motion;
+  vision::SceneKind kind;
+  std::uint64_t seed;
+};
+// The existing scenes (issue 4) and the look-alikes of issue 17.
+constexpr Scene kScenes[] = {{"circle", vision::SceneKind::kDefault, 11},
+                             {"reach", vision::SceneKind::kDefault, 12},
+                             {"fast", vision::SceneKind::kDefault, 13}};
+constexpr Scene kLookalikeScenes[] = {{"circle", vision::SceneKind::kLookalikeStatic, 14},
+                                      {"reach", vision::SceneKind::kLookalikeMoving, 15},
+                                      {"circle", vision::SceneKind::kLookalikeHidden, 16}};
+
+std::string label(const Scene& sc) {
+  return sc.kind == vision::SceneKind::kDefault
+             ? sc.motion
+             : std::string(vision::scene_name(sc.kind)) + " (" + sc.motion + ")";
+}
+
+bench::Score track_scene(const bench::RenderedVideo& v, const vision::TrackerOptions& options, bool print,
+                         const std::string& name) {
+  const auto model = vision::model_from_video(v.video, v.samples);
+  vision::OfflineOptions o;
+  o.tracker = options;
+  o.samples = v.samples;
+  const auto track = vision::track_video(v.video, v.times, model, o);
+  const auto s = bench::score(v, track);
+  if (print) {
+    std::printf(
+        "  %-25s median %.2f px  p95 %.2f px  lost while visible %d/%d  occluded: none %d/%d  reacquired "
+        "after <= %d frames  on a look-alike %d\n",
+        name.c_str(), bench::quantile(s.errors_px, 0.5), bench::quantile(s.errors_px, 0.95), s.visible_lost,
+        s.visible, s.occluded_none, s.occluded, s.worst_reacquire_frames, s.on_lookalike);
+    // A bias (constant offset: the wrong physical point) and noise (segmentation jitter) call for
+    // different fixes: print both.
+    cv::Point2d mean, sd;
+    bench::bias_and_spread(s.error_vec_px, mean, sd);
+    std::printf("  %-25s error mean (%+.2f, %+.2f) px, sd (%.2f, %.2f) px\n", "", mean.x, mean.y, sd.x, sd.y);
+  }
+  return s;
+}
+
+template <std::size_t N>
+Accuracy accuracy(const fs::path& dir, const Scene (&scenes)[N], const vision::TrackerOptions& options,
+                  bool print, std::vector<bench::RenderedVideo>* reuse, int frames) {
   Accuracy acc;
-  const char* motions[] = {"circle", "reach", "fast"};
-  for (int m = 0; m < 3; ++m) {
-    if (reuse->size() <= static_cast<std::size_t>(m))
-      reuse->push_back(bench::render_video(dir, motions[m], frames, 11 + m));
-    const auto& v = (*reuse)[m];
-    const auto model = vision::model_from_video(v.video, v.samples);
-    const auto track = vision::track_video(v.video, v.times, model, options);
-    const auto s = bench::score(v, track);
-    if (print) {
-      std::printf(
-          "  %-7s median %.2f px  p95 %.2f px  lost while visible %d/%d  occluded: none %d/%d  reacquired "
-          "after <= %d frames\n",
-          motions[m], bench::quantile(s.errors_px, 0.5), bench::quantile(s.errors_px, 0.95), s.visible_lost,
-          s.visible, s.occluded_none, s.occluded, s.worst_reacquire_frames);
-      // A bias (constant offset: the wrong physical point) and noise (segmentation jitter) call for
-      // different fixes: print both.
-      cv::Point2d mean, sd;
-      bench::bias_and_spread(s.error_vec_px, mean, sd);
-      std::printf("          error mean (%+.2f, %+.2f) px, sd (%.2f, %.2f) px\n", mean.x, mean.y, sd.x, sd.y);
-    }
+  for (std::size_t m = 0; m < N; ++m) {
+    if (reuse->size() <= m)
+      reuse->push_back(bench::render_video(dir, scenes[m].motion, frames, scenes[m].seed, scenes[m].kind));
+    const auto s = track_scene((*reuse)[m], options, print, label(scenes[m]));
     auto& p = acc.pooled;
     p.errors_px.insert(p.errors_px.end(), s.errors_px.begin(), s.errors_px.end());
     p.visible += s.visible;
@@ -80,8 +106,17 @@ Accuracy accuracy(const fs::path& dir, const vision::TrackerOptions& options, bo
     p.occluded += s.occluded;
     p.occluded_none += s.occluded_none;
     p.worst_reacquire_frames = std::max(p.worst_reacquire_frames, s.worst_reacquire_frames);
+    p.on_lookalike += s.on_lookalike;
   }
   return acc;
+}
+
+void check_score(const std::string& what, const bench::Score& s) {
+  check((what + "median error").c_str(), bench::quantile(s.errors_px, 0.5), 1.5, true, "px");
+  check((what + "95th percentile error").c_str(), bench::quantile(s.errors_px, 0.95), 4.0, true, "px");
+  check((what + "occluded frames with no detection").c_str(),
+        100.0 * s.occluded_none / std::max(s.occluded, 1), 95.0, false, "%");
+  check((what + "frames to reacquire (worst)").c_str(), s.worst_reacquire_frames, 3.0, true, "fr");
 }
 
 std::vector<cv::Mat> decode_all(const fs::path& video) {
@@ -112,10 +147,15 @@ double bare_camshift_fps(const std::vector<cv::Mat>& frames, const vision::Colou
   return reps * static_cast<double>(frames.size()) / s;
 }
 
-double tracker_fps(const std::vector<cv::Mat>& frames, const vision::ColourModel& model, int reps) {
+double tracker_fps(const std::vector<cv::Mat>& frames, const vision::ColourModel& model,
+                   const std::vector<vision::ColourSample>& samples, int reps) {
+  std::vector<cv::Point2d> start;
+  for (const auto& s : samples)
+    if (s.frame == samples.front().frame) start.push_back(s.p_px);
   const auto t0 = std::chrono::steady_clock::now();
   for (int r = 0; r < reps; ++r) {
     vision::Tracker tracker(model);
+    tracker.start_at(start, samples.front().frame * 0.04);
     for (const auto& f : frames) (void)tracker.track(f);
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -178,6 +218,58 @@ void calibration(const fs::path& data) {
   check("worst of fx fy cx cy vs calibrateCamera here", rel(K2), 1.0, true, "%");
 }
 
+void part_accuracy(const fs::path& dir, int video_frames, std::vector<bench::RenderedVideo>& videos,
+                   std::vector<bench::RenderedVideo>& lookalike_videos) {
+  std::printf(
+      "1. centroid vs projected wrist, this tracker (normalised lighting, anchored adaptive model):\n");
+  const auto acc = accuracy(dir, kScenes, {}, true, &videos, video_frames);
+  const auto& p = acc.pooled;
+  check("median error (all motions)", bench::quantile(p.errors_px, 0.5), 1.5, true, "px");
+  check("95th percentile error", bench::quantile(p.errors_px, 0.95), 4.0, true, "px");
+  check("occluded frames with no detection", 100.0 * p.occluded_none / std::max(p.occluded, 1), 95.0, false,
+        "%");
+  check("frames to reacquire after an occlusion (worst)", p.worst_reacquire_frames, 3.0, true, "fr");
+  check("visible frames without detection", 100.0 * p.visible_lost / std::max(p.visible, 1), 2.0, true, "%");
+  std::printf("\n   the paper's setting on the same videos (fixed model, no normalisation, pixel mean):\n");
+  vision::TrackerOptions paper;
+  paper.model_update_rate = 0.0;
+  paper.normalise_lighting = false;
+  paper.centroid = vision::CentroidMethod::kPixelMean;
+  const auto base = accuracy(dir, kScenes, paper, true, &videos, video_frames);
+  std::printf("   pooled: median %.2f px  p95 %.2f px  lost while visible %.1f %%\n",
+              bench::quantile(base.pooled.errors_px, 0.5), bench::quantile(base.pooled.errors_px, 0.95),
+              100.0 * base.pooled.visible_lost / std::max(base.pooled.visible, 1));
+
+  std::printf(
+      "\n1b. objects of the band's exact colour in view (issue 17), tracked from the colour samples without\n"
+      "    the fusion's gate: a cushion 3x the band's area beside the wrist's path; the other hand in a\n"
+      "    glove of that colour crossing 50 px from the band, once while the band is hidden; the band\n"
+      "    hidden for 1 s beside the cushion:\n");
+  for (const auto& sc : kLookalikeScenes) {
+    lookalike_videos.push_back(bench::render_video(dir, sc.motion, video_frames, sc.seed, sc.kind));
+    const auto s = track_scene(lookalike_videos.back(), {}, true, label(sc));
+    const std::string what = std::string(vision::scene_name(sc.kind)) + ": ";
+    check_score(what, s);
+    check((what + "frames reporting the look-alike").c_str(), s.on_lookalike, 0.0, true, "fr");
+  }
+}
+
+void part_speed(const bench::RenderedVideo& circle, const bench::RenderedVideo& moving) {
+  std::printf("\n2. speed, one core, frames decoded in memory:\n");
+  const auto frames = decode_all(circle.video);
+  const auto model = vision::model_from_video(circle.video, circle.samples);
+  const double ours = tracker_fps(frames, model, circle.samples, 5);
+  const double bare = bare_camshift_fps(frames, model, 5);
+  std::printf("  bare calcBackProject + CamShift (full frame): %8.0f frames/s\n", bare);
+  check("tracker (ROI, lost logic, lighting, model update)", ours, 400.0, false, "fps");
+  check("ratio tracker / bare loop", ours / bare, 2.0, false, "");
+  const auto moving_frames = decode_all(moving.video);
+  const double ours_moving =
+      tracker_fps(moving_frames, vision::model_from_video(moving.video, moving.samples), moving.samples, 5);
+  std::printf("  the tracker on the moving look-alike's video:  %8.0f frames/s (ratio %.2f)\n", ours_moving,
+              ours_moving / bare);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -189,6 +281,8 @@ int main(int argc, char** argv) {
   double e2e_seconds = 20.0;
   opts.add("e2e-duration", e2e_seconds,
            "seconds of each sim --video session of part 5 (at least 5; the targets are for 20 or more)");
+  std::string parts = "12345";
+  opts.add("parts", parts, "which parts to run, e.g. 15 (default all: 12345)");
   opts.allow_positionals("[CHESSBOARD_DIR]   opencv-doc's left*.jpg");
   if (const auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
@@ -211,6 +305,7 @@ int main(int argc, char** argv) {
   const fs::path data = opts.positionals().empty() ? fs::path("/usr/share/doc/opencv-doc/examples/data")
                                                    : fs::path(opts.positionals()[0]);
   const int video_frames = static_cast<int>(frames_option);
+  const auto want = [&](char part) { return parts.find(part) != std::string::npos; };
   const fs::path dir = fs::temp_directory_path() / ("armtrack-bench-vision-" + std::to_string(::getpid()));
   fs::create_directories(dir);
 
@@ -218,74 +313,67 @@ int main(int argc, char** argv) {
       "armtrack-bench-vision: rendered 640x480 videos, %d frames each, lighting drift -1/3 brightness\n"
       "and +1/3 colour temperature, two 15-frame occlusions, MJPG, a similar-coloured distractor\n\n",
       video_frames);
-  std::printf(
-      "1. centroid vs projected wrist, this tracker (normalised lighting, anchored adaptive model):\n");
-  std::vector<bench::RenderedVideo> videos;
-  const auto acc = accuracy(dir, {}, true, &videos, video_frames);
-  const auto& p = acc.pooled;
-  check("median error (all motions)", bench::quantile(p.errors_px, 0.5), 1.5, true, "px");
-  check("95th percentile error", bench::quantile(p.errors_px, 0.95), 4.0, true, "px");
-  check("occluded frames with no detection", 100.0 * p.occluded_none / std::max(p.occluded, 1), 95.0, false,
-        "%");
-  check("frames to reacquire after an occlusion (worst)", p.worst_reacquire_frames, 3.0, true, "fr");
-  check("visible frames without detection", 100.0 * p.visible_lost / std::max(p.visible, 1), 2.0, true, "%");
-  std::printf("\n   the paper's setting on the same videos (fixed model, no normalisation, pixel mean):\n");
-  vision::TrackerOptions paper;
-  paper.model_update_rate = 0.0;
-  paper.normalise_lighting = false;
-  paper.centroid = vision::CentroidMethod::kPixelMean;
-  const auto base = accuracy(dir, paper, true, &videos, video_frames);
-  std::printf("   pooled: median %.2f px  p95 %.2f px  lost while visible %.1f %%\n",
-              bench::quantile(base.pooled.errors_px, 0.5), bench::quantile(base.pooled.errors_px, 0.95),
-              100.0 * base.pooled.visible_lost / std::max(base.pooled.visible, 1));
-
-  std::printf("\n2. speed, one core, frames decoded in memory:\n");
-  const auto frames = decode_all(videos[0].video);
-  const auto model = vision::model_from_video(videos[0].video, videos[0].samples);
-  const double ours = tracker_fps(frames, model, 5);
-  const double bare = bare_camshift_fps(frames, model, 5);
-  std::printf("  bare calcBackProject + CamShift (full frame): %8.0f frames/s\n", bare);
-  check("tracker (ROI, lost logic, lighting, model update)", ours, 400.0, false, "fps");
-  std::printf("  ratio tracker / bare loop: %.2f\n", ours / bare);
-
-  std::printf("\n3. calibration on %s/left*.jpg (9x6, 25 mm):\n", data.string().c_str());
-  calibration(data);
-
-  std::printf(
-      "\n4. the vision node (separate process) on the circle video at its 25 frames/s, loopback DDS:\n");
-  const auto nl = bench::measure_node_latency(dir, videos[0]);
-  if (!nl.error.empty()) {
-    std::printf("  could not measure: %s\n", nl.error.c_str());
-    g_ok = false;
-  } else {
-    std::printf("  %zu detections received at %.1f /s\n", nl.frames, nl.rate_hz);
-    std::printf("  grab -> published (the node's NodeHealth):      p50 %6.2f ms  p99 %6.2f ms\n",
-                nl.grab_to_publish_p50_ms, nl.grab_to_publish_p99_ms);
-    std::printf(
-        "  exposure time -> Detection received here:       p50 %6.2f ms  p99 %6.2f ms  max %6.2f ms\n",
-        nl.exposure_to_receipt_p50_ms, nl.exposure_to_receipt_p99_ms, nl.exposure_to_receipt_max_ms);
-    check("frame period left after the slowest frame (p99)", 40.0 - nl.exposure_to_receipt_p99_ms, 0.0, false,
-          "ms");
-  }
-
-  std::printf(
-      "\n5. end to end from pixels: sim --video (seed 1, %.0f s) -> track -> fuse (ekf-lm), against fuse on\n"
-      "   the simulator's own detections (4 px noise) of the same session; RMSE after the first second:\n",
-      e2e_seconds);
-  for (const char* pattern : {"circle", "rectangle", "reach"}) {
-    const auto e = bench::measure_end_to_end(dir, pattern, e2e_seconds);
-    if (!e.error.empty()) {
-      std::printf("  %-9s could not measure: %s\n", pattern, e.error.c_str());
-      g_ok = false;
-      continue;
+  std::vector<bench::RenderedVideo> videos, lookalike_videos;
+  if (want('1')) part_accuracy(dir, video_frames, videos, lookalike_videos);
+  if (want('2') || want('4')) {
+    // Parts 2 and 4 use the circle's video (and 2 the moving look-alike's) of part 1.
+    if (videos.empty())
+      videos.push_back(bench::render_video(dir, kScenes[0].motion, video_frames, kScenes[0].seed));
+    if (lookalike_videos.size() < 2) {
+      const Scene& m = kLookalikeScenes[1];
+      lookalike_videos.resize(2, bench::render_video(dir, m.motion, video_frames, m.seed, m.kind));
     }
+  }
+  if (want('2')) part_speed(videos[0], lookalike_videos[1]);
+  if (want('3')) {
+    std::printf("\n3. calibration on %s/left*.jpg (9x6, 25 mm):\n", data.string().c_str());
+    calibration(data);
+  }
+  if (want('4')) {
     std::printf(
-        "  %-9s %zu frames, band found in %zu; wrist %.2f cm from pixels vs %.2f simulated, elbow %.2f vs "
-        "%.2f\n",
-        pattern, e.frames, e.detections, e.wrist_rmse_pixels_cm, e.wrist_rmse_simulated_cm,
-        e.elbow_rmse_pixels_cm, e.elbow_rmse_simulated_cm);
-    const std::string what = std::string("  ") + pattern + ": wrist from pixels minus simulated";
-    check(what.c_str(), e.wrist_rmse_pixels_cm - e.wrist_rmse_simulated_cm, 0.3, true, "cm");
+        "\n4. the vision node (separate process) on the circle video at its 25 frames/s, loopback DDS:\n");
+    const auto nl = bench::measure_node_latency(dir, videos[0]);
+    if (!nl.error.empty()) {
+      std::printf("  could not measure: %s\n", nl.error.c_str());
+      g_ok = false;
+    } else {
+      std::printf("  %zu detections received at %.1f /s\n", nl.frames, nl.rate_hz);
+      std::printf("  grab -> published (the node's NodeHealth):      p50 %6.2f ms  p99 %6.2f ms\n",
+                  nl.grab_to_publish_p50_ms, nl.grab_to_publish_p99_ms);
+      std::printf(
+          "  exposure time -> Detection received here:       p50 %6.2f ms  p99 %6.2f ms  max %6.2f ms\n",
+          nl.exposure_to_receipt_p50_ms, nl.exposure_to_receipt_p99_ms, nl.exposure_to_receipt_max_ms);
+      check("frame period left after the slowest frame (p99)", 40.0 - nl.exposure_to_receipt_p99_ms, 0.0,
+            false, "ms");
+    }
+  }
+  if (want('5')) {
+    std::printf(
+        "\n5. end to end from pixels: sim --video (seed 1, %.0f s) -> track -> fuse (ekf-lm), against fuse "
+        "on\n"
+        "   the simulator's own detections (4 px noise) of the same session; RMSE after the first second:\n",
+        e2e_seconds);
+    const std::pair<const char*, const char*> e2e[] = {{"circle", "default"},
+                                                       {"rectangle", "default"},
+                                                       {"reach", "default"},
+                                                       {"circle", "lookalike-static"}};
+    for (const auto& [pattern_name, scene] : e2e) {
+      const std::string pattern =
+          std::string(pattern_name) + (std::string(scene) == "default" ? "" : std::string(", ") + scene);
+      const auto e = bench::measure_end_to_end(dir, pattern_name, e2e_seconds, scene);
+      if (!e.error.empty()) {
+        std::printf("  %-9s could not measure: %s\n", pattern.c_str(), e.error.c_str());
+        g_ok = false;
+        continue;
+      }
+      std::printf(
+          "  %-9s %zu frames, band found in %zu; wrist %.2f cm from pixels vs %.2f simulated, elbow %.2f vs "
+          "%.2f\n",
+          pattern.c_str(), e.frames, e.detections, e.wrist_rmse_pixels_cm, e.wrist_rmse_simulated_cm,
+          e.elbow_rmse_pixels_cm, e.elbow_rmse_simulated_cm);
+      const std::string what = "  " + pattern + ": wrist from pixels minus simulated";
+      check(what.c_str(), e.wrist_rmse_pixels_cm - e.wrist_rmse_simulated_cm, 0.3, true, "cm");
+    }
   }
 
   std::error_code ec;

@@ -34,15 +34,31 @@ armtrack_msg_Detection to_dds(const vision::BandDetection& d, const Identity& id
 }
 
 armtrack_msg_NodeHealth make_health(const std::string& node, const std::string& topic, const Identity& id,
-                                    live::StreamStats& stats, uint64_t lost_frames, bool source_ok,
-                                    const std::string& source_status, int64_t now_ns) {
+                                    live::StreamStats& stats, const ViewStatus& view, int64_t now_ns) {
   uint32_t alarms = 0;
-  if (!source_ok) alarms |= live::kAlarmInputMissing;
+  if (!view.source_ok) alarms |= live::kAlarmInputMissing;
   const double rate = stats.rate.rate(now_ns);
   if (stats.expected_rate_hz > 0 && rate < 0.8 * stats.expected_rate_hz) alarms |= live::kAlarmRateLow;
-  const std::string status = source_status + ", " + std::to_string(lost_frames) + " frames without band";
-  stats.alive = source_ok;
-  return live::make_health(node, topic, id.patient, false, stats, now_ns, alarms, status);
+  // What the user must act on first: a look-alike in view, a refusal to guess; then the source.
+  std::string status = vision::lookalike_status(view.lookalikes);
+  if (!view.refusal.empty()) status += (status.empty() ? "" : "; ") + view.refusal;
+  status += (status.empty() ? "" : "; ") + view.source + ", " + std::to_string(view.lost_frames) +
+            " frames without band";
+  stats.alive = view.source_ok;
+  auto h = live::make_health(node, topic, id.patient, false, stats, now_ns, alarms, status);
+  h.lookalike_count = static_cast<uint32_t>(view.lookalikes.size());
+  if (!view.lookalikes.empty()) {
+    const cv::Rect& b = view.lookalikes.front().box_px;  // the largest
+    h.lookalike_box_px[0] = b.x;
+    h.lookalike_box_px[1] = b.y;
+    h.lookalike_box_px[2] = b.width;
+    h.lookalike_box_px[3] = b.height;
+  }
+  return h;
+}
+
+vision::WristPrior to_prior(const armtrack_msg_ArmState& s, const live::TimeBase& base) {
+  return vision::wrist_prior(live::to_est(s, base), (s.flags & armtrack_msg_ARM_AMBIGUOUS) != 0);
 }
 
 }  // namespace armtrack::vision_node

@@ -1,29 +1,30 @@
 // armtrack-vision-node: camera (/dev/videoN) or video file -> wrist-band tracker -> Detection on DDS
 // at the camera rate with the exposure time on CLOCK_REALTIME, and NodeHealth (frame rate,
-// grab-to-publish time, lost-target count) every --health-period seconds. SIGINT/SIGTERM stop it
-// cleanly; a camera that disconnects is reported (NodeHealth alarm) and reopened.
+// grab-to-publish time, lost-target count, other objects of the band's colour in view) every
+// --health-period seconds. The fusion's causal ArmState gates the tracker's reacquisitions (issue
+// 17). SIGINT/SIGTERM stop it cleanly; a camera that disconnects is reported (NodeHealth alarm) and
+// reopened.
 #include "convert.hpp"
+#include "fusion_link.hpp"
+#include "preview.hpp"
 
 #include <armtrack/dds/clock.hpp>
+#include <armtrack/io/session_folder.hpp>
 #include <armtrack/live/options.hpp>
 #include <armtrack/live/signals.hpp>
 #include <armtrack/qos/topics.hpp>
 #include <armtrack/vision/camera_device.hpp>
 #include <armtrack/vision/offline.hpp>
-#include <armtrack/vision/overlay.hpp>
 
-#include <opencv2/highgui.hpp>
 #include <opencv2/videoio.hpp>
 
-#include <fcntl.h>
-#include <sys/wait.h>
 #include <time.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <thread>
 
 namespace {
@@ -44,6 +45,8 @@ struct NodeOptions {
   double health_period = 1.0;
   double reopen_delay = 1.0;  // s between attempts to reopen a lost camera
   bool preview = false;       // a window with the image and the tracked band
+  std::string camera_yaml;    // the camera's calibration (else SessionInfo's): the gate
+  std::string subject_yaml;   // the arm model (else SessionInfo's): how fast the band can move
 };
 
 bool parse(int argc, char** argv, NodeOptions& o, live::ParseStatus& st) {
@@ -64,7 +67,12 @@ bool parse(int argc, char** argv, NodeOptions& o, live::ParseStatus& st) {
   opts.add("health-period", o.health_period, "seconds between NodeHealth reports");
   opts.add("reopen-delay", o.reopen_delay, "seconds between attempts to reopen a disconnected camera");
   opts.add("preview", o.preview,
-           "show a window with the camera image and the tracked band (needs a display; Esc closes it)");
+           "show a window with the camera image, the tracked band and other objects of its colour "
+           "(needs a display; Esc closes it)");
+  opts.add("camera-yaml", o.camera_yaml,
+           "camera.yaml to project the fusion's wrist into the image (default: the session's)");
+  opts.add("subject-yaml", o.subject_yaml,
+           "subject.yaml: how far the band can move between frames (default: the session's)");
   st = opts.parse(argc, argv);
   if (st != live::ParseStatus::kRun) return false;
   std::string err;
@@ -105,6 +113,11 @@ class FrameSource {
     }
   }
   bool ok() const { return cap_.isOpened(); }
+  /// --video: seconds from the first frame to frame `k` (frames.csv), the clock the tracker runs on.
+  std::optional<double> video_time(int k) const {
+    if (k < 0 || static_cast<std::size_t>(k) >= times_.size()) return std::nullopt;
+    return times_[static_cast<std::size_t>(k)].t - times_.front().t;
+  }
   const std::string& status() const { return status_; }
   /// Next frame and its exposure time (CLOCK_REALTIME ns); false at the end of a file, or when the
   /// camera is gone (then it is reopened on the next calls).
@@ -166,113 +179,116 @@ class FrameSource {
   std::string status_;
 };
 
-/// The optional preview window. Without a display it says so once and the node runs on without it.
-class Preview {
- public:
-  explicit Preview(bool wanted) {
-    if (!wanted) return;
-    if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
-      std::fprintf(stderr,
-                   "vision-node: --preview: there is no display here (DISPLAY is not set), so no "
-                   "window; tracking goes on without it\n");
-      return;
-    }
-    // OpenCV's window toolkit (Qt on Debian) aborts the process when the display cannot be used:
-    // try it in a child first.
-    if (!window_opens()) {
-      std::fprintf(stderr,
-                   "vision-node: --preview: cannot open a window on display '%s', so no window; "
-                   "tracking goes on without it\n",
-                   std::getenv("DISPLAY") ? std::getenv("DISPLAY") : std::getenv("WAYLAND_DISPLAY"));
-      return;
-    }
-    cv::namedWindow(kWindow, cv::WINDOW_AUTOSIZE);
-    on_ = true;
+// The start rule (issue 17): the colour samples' band (--video), else the model's saved region, else
+// the single candidate in the fusion's gate or the single region of the band's colour in view.
+vision::Tracker start_tracking(const NodeOptions& o, const FrameSource& source) {
+  vision::ColourModel model;
+  std::vector<vision::ColourSample> samples;
+  if (o.model.empty()) {
+    samples = vision::read_colour_samples_csv(o.colour_samples);
+    model = vision::model_from_video(o.video, samples);
+  } else {
+    model = vision::load_colour_model(o.model);
   }
-  ~Preview() {
-    if (on_) cv::destroyWindow(kWindow);
+  vision::Tracker tracker(model);
+  if (!samples.empty()) {
+    int first = samples.front().frame;
+    for (const auto& s : samples) first = std::min(first, s.frame);
+    std::vector<cv::Point2d> points;
+    for (const auto& s : samples)
+      if (s.frame == first) points.push_back(s.p_px);
+    const auto t = source.video_time(first);
+    if (!t)
+      throw vision::VisionError("colour samples: frame " + std::to_string(first) + " is not in " + o.frames);
+    tracker.start_at(points, *t);
+    std::fprintf(stderr, "vision-node: starting at the colour samples of frame %d\n", first);
+  } else if (model.band_box_px.area() > 0) {
+    tracker.start_near(model.band_box_px, model.band_area_px);
+    const auto& b = model.band_box_px;
+    std::fprintf(stderr, "vision-node: starting near the band's saved region (%d, %d), %dx%d px\n",
+                 b.x + b.width / 2, b.y + b.height / 2, b.width, b.height);
+  } else {
+    std::fprintf(stderr,
+                 "vision-node: %s has no saved band region: starting on the band inside the fusion's "
+                 "gate, or on the only object of its colour in view\n",
+                 o.model.c_str());
   }
-  Preview(const Preview&) = delete;
-  Preview& operator=(const Preview&) = delete;
-  void show(const cv::Mat& bgr, const vision::BandDetection& d, double fps) {
-    if (!on_) return;
-    bgr.copyTo(canvas_);
-    char status[64];
-    std::snprintf(status, sizeof status, "%.0f frames/s", fps);
-    vision::draw_detection(canvas_, d, status);
-    cv::imshow(kWindow, canvas_);
-    if (cv::waitKey(1) == 27) {  // Esc: close the preview, keep tracking
-      cv::destroyWindow(kWindow);
-      on_ = false;
-    }
-  }
+  return tracker;
+}
 
- private:
-  static bool window_opens() {
-    const pid_t pid = ::fork();
-    if (pid < 0) return false;
-    if (pid == 0) {
-      const int null = ::open("/dev/null", O_WRONLY);
-      if (null >= 0) {
-        ::dup2(null, STDOUT_FILENO);
-        ::dup2(null, STDERR_FILENO);
-      }
-      try {
-        cv::namedWindow("armtrack display probe", cv::WINDOW_AUTOSIZE);
-        cv::destroyAllWindows();
-        ::_exit(0);
-      } catch (...) {
-        ::_exit(1);
-      }
-    }
-    int status = 0;
-    if (::waitpid(pid, &status, 0) != pid) return false;
-    return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+vision_node::FusionLinkOptions link_options(const NodeOptions& o) {
+  vision_node::FusionLinkOptions l;
+  l.partition = qos::patient_partition(o.patient);
+  l.session = o.session;
+  if (!o.camera_yaml.empty()) l.camera = io::read_camera_yaml(o.camera_yaml);
+  if (!o.subject_yaml.empty()) l.subject = io::read_subject_yaml(o.subject_yaml);
+  return l;
+}
+
+// What the tracker says to the user, on stderr, once per change.
+struct Messages {
+  vision::LookalikeNotice notice;
+  std::string refusal;
+  void update(const vision::BandDetection& d, const std::vector<vision::ColourRegion>& lookalikes) {
+    if (!d.searched) return;
+    if (const auto m = notice.update(lookalikes); !m.empty())
+      std::fprintf(stderr, "vision-node: %s\n", m.c_str());
+    const std::string r = vision::refusal_message(d);
+    if (!r.empty() && r != refusal) std::fprintf(stderr, "vision-node: %s\n", r.c_str());
+    if (d.found || !r.empty()) refusal = r;
   }
-  static constexpr const char* kWindow = "armtrack vision (Esc closes this window)";
-  bool on_ = false;
-  cv::Mat canvas_;
 };
 
 int run(const NodeOptions& o) {
-  const vision::ColourModel model =
-      o.model.empty() ? vision::model_from_video(o.video, vision::read_colour_samples_csv(o.colour_samples))
-                      : vision::load_colour_model(o.model);
-  vision::Tracker tracker(model);
   FrameSource source(o);
-  Preview preview(o.preview);
+  vision::Tracker tracker = start_tracking(o, source);
+  vision_node::Preview preview(o.preview);
   dds::Participant participant;
   dds::Publisher publisher(participant, qos::partition_qos(qos::patient_partition(o.patient)));
   auto det_topic = qos::make_topic<armtrack_msg_Detection>(participant);
   auto health_topic = qos::make_topic<armtrack_msg_NodeHealth>(participant);
   auto det_writer = qos::make_writer(publisher, det_topic);
   auto health_writer = qos::make_writer(publisher, health_topic);
+  vision_node::FusionLink link(participant, link_options(o));
   const vision_node::Identity id{o.patient, o.session, static_cast<uint32_t>(o.camera_id)};
   live::StreamStats stats;
   stats.expected_rate_hz = qos::profile(qos::Stream::kDetection).nominal_rate_hz;
   stats.rate.reset(dds::now_ns());
   const auto period = static_cast<int64_t>(o.health_period * 1e9);
   int64_t next_health = dds::now_ns() + period;
-  uint64_t frame_number = 0;
+  uint64_t frame_number = 0, gated = 0;
+  int64_t first_ns = 0;
   bool ended = false;
+  Messages messages;
   cv::Mat bgr;
   while (!live::stop_requested() && !ended) {
+    if (link.poll())
+      if (const auto v = link.max_speed_px_s()) tracker.set_max_speed_px_s(*v);
     int64_t t_ns = 0;
     if (source.next(bgr, t_ns, ended)) {
       const int64_t grabbed = dds::now_ns();
+      if (frame_number == 0) first_ns = t_ns;
       const bool was_tracking = tracker.tracking();
-      const auto d = tracker.track(bgr);
+      const auto gate = link.gate(t_ns);
+      gated += gate ? 1 : 0;
+      const auto d =
+          tracker.track(bgr, {static_cast<double>(t_ns - first_ns) * 1e-9, gate ? &*gate : nullptr});
       det_writer.write(vision_node::to_dds(d, id, frame_number++, t_ns, 0, was_tracking), t_ns);
       stats.latency_us.add(static_cast<double>(dds::now_ns() - grabbed) * 1e-3);
       stats.rate.tick();
-      preview.show(bgr, d, stats.rate.rate(dds::now_ns()));
+      const auto lookalikes = tracker.lookalikes();
+      messages.update(d, lookalikes);
+      preview.show(bgr, d, stats.rate.rate(dds::now_ns()), lookalikes, gate);
       ++stats.samples;
     }
     const int64_t now = dds::now_ns();
     if (now >= next_health || ended) {
       stats.matched = det_writer.publication_matched().current_count;
-      health_writer.write(vision_node::make_health(o.node, det_writer.topic_name(), id, stats,
-                                                   tracker.lost_frames(), source.ok(), source.status(), now));
+      const vision_node::ViewStatus view{tracker.lost_frames(), source.ok(), source.status(),
+                                         tracker.lookalikes(),
+                                         messages.refusal.empty() ? "" : "not guessing between look-alikes"};
+      health_writer.write(vision_node::make_health(o.node, det_writer.topic_name(), id, stats, view, now));
+      health_writer.write(link.health(o.node, o.patient, gated, now));
       next_health = now + period;
     }
   }

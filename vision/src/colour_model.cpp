@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 namespace armtrack::vision {
 
@@ -123,6 +124,11 @@ void save_colour_model(const std::filesystem::path& file, const ColourModel& mod
      << cv::Mat(
             cv::Vec3d(model.reference_mean_bgr[0], model.reference_mean_bgr[1], model.reference_mean_bgr[2]));
   fs << "sample_pixels" << model.sample_pixels << "histogram" << model.hist;
+  if (model.band_box_px.area() > 0) {
+    const auto& b = model.band_box_px;
+    fs << "band_box_px" << std::vector<int>{b.x, b.y, b.width, b.height} << "band_area_px"
+       << model.band_area_px;
+  }
 }
 
 namespace {
@@ -134,6 +140,28 @@ T required(const cv::FileStorage& fs, const std::filesystem::path& file, const c
   T value{};
   node >> value;
   return value;
+}
+
+// The optional last-known region: 4 non-negative integers (left, top, width, height) and an area.
+void read_band_region(const cv::FileStorage& fs, const std::filesystem::path& file, ColourModel& m) {
+  const cv::FileNode box = fs["band_box_px"];
+  if (box.empty()) return;
+  std::vector<int> b;
+  try {
+    box >> b;
+  } catch (const cv::Exception&) {
+    b.clear();
+  }
+  if (b.size() != 4 || b[0] < 0 || b[1] < 0 || b[2] <= 0 || b[3] <= 0) {
+    throw VisionError(file.string() +
+                      ": expected 'band_box_px' as 4 integers (left, top, width > 0, height > 0), got "
+                      "something else");
+  }
+  m.band_box_px = cv::Rect(b[0], b[1], b[2], b[3]);
+  const cv::FileNode area = fs["band_area_px"];
+  if (!area.empty()) area >> m.band_area_px;
+  if (!(m.band_area_px >= 0.0 && std::isfinite(m.band_area_px)))
+    throw VisionError(file.string() + ": expected 'band_area_px' as a number >= 0");
 }
 
 }  // namespace
@@ -166,6 +194,7 @@ ColourModel load_colour_model(const std::filesystem::path& file) {
     throw VisionError(file.string() + ": expected 'reference_mean_bgr' as 3 doubles");
   }
   m.reference_mean_bgr = cv::Scalar(mean.at<double>(0), mean.at<double>(1), mean.at<double>(2));
+  read_band_region(fs, file, m);
   if (m.hist.type() != CV_32F || m.hist.rows != o.hue_bins || m.hist.cols != o.sat_bins) {
     std::ostringstream os;
     os << file.string() << ": expected 'histogram' as " << o.hue_bins << "x" << o.sat_bins << " float, got "

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 
 namespace armtrack::vision {
 
@@ -51,16 +52,75 @@ ColourModel model_from_video(const std::filesystem::path& video, const std::vect
   return builder.build();
 }
 
+namespace {
+
+// Where tracking starts: the earliest sampled frame's points, else the model's saved region.
+void start(Tracker& tracker, const ColourModel& model, const OfflineOptions& o,
+           const std::vector<FrameTime>& times) {
+  if (o.samples.empty()) {
+    tracker.start_near(model.band_box_px, model.band_area_px);
+    return;
+  }
+  int first = o.samples.front().frame;
+  for (const auto& s : o.samples) first = std::min(first, s.frame);
+  if (first < 0 || static_cast<std::size_t>(first) >= times.size()) {
+    throw VisionError("colour samples: expected the first sampled frame among the " +
+                      std::to_string(times.size()) + " frames of frames.csv, got frame " +
+                      std::to_string(first));
+  }
+  std::vector<cv::Point2d> points;
+  for (const auto& s : o.samples)
+    if (s.frame == first) points.push_back(s.p_px);
+  tracker.start_at(points, times[static_cast<std::size_t>(first)].t);
+}
+
+}  // namespace
+
+std::string refusal_message(const BandDetection& d) {
+  if (d.miss != Miss::kAmbiguous || d.candidates.empty()) return {};
+  std::string at;
+  for (std::size_t i = 0; i < d.candidates.size() && i < 4; ++i) {
+    const auto& b = d.candidates[i].box_px;
+    at += (i == 0                         ? ""
+           : i + 1 == d.candidates.size() ? " and "
+                                          : ", ") +
+          std::string("(") + std::to_string(b.x + b.width / 2) + ", " + std::to_string(b.y + b.height / 2) +
+          ")";
+  }
+  return std::to_string(d.candidates.size()) + " regions of the band's colour are in view, at " + at +
+         ", and nothing says which one is the band: not guessing (mark the band with colour samples, "
+         "start from a model saved with the band's region, or give the fusion's prediction)";
+}
+
 OfflineTrack track_video(const std::filesystem::path& video, const std::vector<FrameTime>& times,
-                         const ColourModel& model, const TrackerOptions& options, std::string* warning) {
+                         const ColourModel& model, const OfflineOptions& options, std::string* warning) {
   cv::VideoCapture cap = open_video(video);
-  Tracker tracker(model, options);
+  Tracker tracker(model, options.tracker);
+  start(tracker, model, options, times);
+  LookalikeNotice notice;
+  std::string refused;  // the last refusal said, not repeated frame after frame
   OfflineTrack out;
   cv::Mat frame;
   while (cap.read(frame) && !frame.empty()) {
     const std::size_t k = static_cast<std::size_t>(out.video_frames++);
     if (k >= times.size()) continue;  // count the rest for the warning
-    const BandDetection d = tracker.track(frame);
+    FrameInput in;
+    in.t_s = times[k].t;
+    std::optional<ImageGate> gate;
+    if (const WristPrior* p = prior_for(options.priors, in.t_s, options.gate.max_age_s))
+      gate = project_gate(options.camera, *p, in.t_s, options.gate);
+    in.gate = gate ? &*gate : nullptr;
+    out.gated_frames += gate ? 1 : 0;
+    const BandDetection d = tracker.track(frame, in);
+    const auto lookalikes = tracker.lookalikes();
+    out.lookalike_frames += lookalikes.empty() ? 0 : 1;
+    if (lookalikes.size() > out.largest_lookalikes.size()) out.largest_lookalikes = lookalikes;
+    if (options.say && d.searched) {
+      if (const auto m = notice.update(lookalikes); !m.empty()) options.say(static_cast<int>(k), m);
+      const std::string r = refusal_message(d);
+      if (!r.empty() && r != refused) options.say(static_cast<int>(k), r);
+      refused = r;
+    }
     est::PixelDetection p;
     p.t = times[k].t;
     if (d.found) p.uv_px = Eigen::Vector2d(d.centroid_px.x, d.centroid_px.y);
@@ -68,6 +128,8 @@ OfflineTrack track_video(const std::filesystem::path& video, const std::vector<F
     out.frames.push_back(d);
   }
   if (out.video_frames == 0) throw VisionError(video.string() + ": expected video frames, decoded none");
+  out.last_box_px = tracker.last_box();
+  out.last_area_px = tracker.reference_area_px();
   if (warning && static_cast<std::size_t>(out.video_frames) != times.size()) {
     *warning =
         video.string() + " has " + std::to_string(out.video_frames) + " frames, frames.csv " +

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -26,6 +27,19 @@ void draw_detection(cv::Mat& bgr, const BandDetection& d, const std::string& sta
   cv::rectangle(bgr, cv::Rect(0, 0, bgr.cols, std::min(h, bgr.rows)), cv::Scalar(0, 0, 0), cv::FILLED);
   cv::putText(bgr, text, cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, d.found ? white : red, 1,
               cv::LINE_AA);
+}
+
+void draw_lookalikes(cv::Mat& bgr, const std::vector<ColourRegion>& lookalikes) {
+  const cv::Scalar orange(0, 140, 255);
+  for (const auto& r : lookalikes) {
+    cv::rectangle(bgr, r.box_px, orange, 2, cv::LINE_AA);
+    const cv::Point at(r.box_px.x, std::max(r.box_px.y - 5, 36));
+    cv::putText(bgr, "same colour as the band", at, cv::FONT_HERSHEY_SIMPLEX, 0.4, orange, 1, cv::LINE_AA);
+  }
+}
+
+void draw_gate(cv::Mat& bgr, const ImageGate& gate) {
+  cv::ellipse(bgr, gate.ellipse(), cv::Scalar(255, 200, 0), 1, cv::LINE_AA);
 }
 
 }  // namespace armtrack::vision

@@ -192,25 +192,12 @@ void SceneRenderer::build_background() {
     }
 }
 
-RenderedFrame SceneRenderer::render(const ScenePose& pose, double drift, bool occluded, int frame) const {
+void SceneRenderer::draw_body(cv::Mat& canvas, cv::Mat& labels, const ScenePose& pose) const {
   const int ss = options_.supersample;
-  cv::Mat canvas = background_.clone();
-  cv::Mat labels = cv::Mat::zeros(canvas.size(), CV_8U);
   const Eigen::Vector3d c_W = -camera_.R_cw.transpose() * camera_.t_cw;
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   const Painter painter{camera_, ss,  canvas,
                         labels,  c_W, ((c_W - pose.p_shoulder_W).normalized() + up).normalized()};
-  auto hi = [&](const cv::Point2d& p) {
-    return cv::Point(cvRound(p.x * ss + (ss - 1) / 2.0), cvRound(p.y * ss + (ss - 1) / 2.0));
-  };
-  if (options_.distractor) {
-    const double h = band_hue(options_.band_bgr) + options_.distractor_hue_offset;
-    const cv::Scalar colour = bgr_from_hsv(h, 215, 200);
-    cv::ellipse(canvas, hi(distractor_px_), cv::Size(15 * ss, 10 * ss), 20.0, 0, 360, colour, cv::FILLED);
-    cv::ellipse(canvas, hi(distractor_px_) + cv::Point(0, 3 * ss), cv::Size(11 * ss, 5 * ss), 20.0, 0, 360,
-                colour * 0.8, cv::FILLED);
-  }
-
   // The body, back to front (painter's algorithm on primitive centres).
   const Eigen::Vector3d& S = pose.p_shoulder_W;
   const Eigen::Vector3d& E = pose.p_elbow_W;
@@ -272,8 +259,37 @@ RenderedFrame SceneRenderer::render(const ScenePose& pose, double drift, bool oc
   std::stable_sort(prims.begin(), prims.end(),
                    [](const Primitive& l, const Primitive& r) { return l.depth_m > r.depth_m; });
   for (const auto& prim : prims) prim.draw(painter);
+}
+
+cv::Mat SceneRenderer::body_mask(const std::vector<ScenePose>& poses) const {
+  cv::Mat canvas = cv::Mat::zeros(background_.size(), CV_8UC3);
+  cv::Mat labels = cv::Mat::zeros(background_.size(), CV_8U), mask;
+  for (const auto& pose : poses) draw_body(canvas, labels, pose);
+  cv::resize(labels > 0, mask, cv::Size(camera_.image_width, camera_.image_height), 0, 0, cv::INTER_AREA);
+  return mask > 0;
+}
+
+RenderedFrame SceneRenderer::render(const ScenePose& pose, double drift, bool occluded, int frame) const {
+  const int ss = options_.supersample;
+  cv::Mat canvas = background_.clone();
+  cv::Mat labels = cv::Mat::zeros(canvas.size(), CV_8U);
+  auto hi = [&](const cv::Point2d& p) {
+    return cv::Point(cvRound(p.x * ss + (ss - 1) / 2.0), cvRound(p.y * ss + (ss - 1) / 2.0));
+  };
+  if (options_.distractor) {
+    const double h = band_hue(options_.band_bgr) + options_.distractor_hue_offset;
+    const cv::Scalar colour = bgr_from_hsv(h, 215, 200);
+    cv::ellipse(canvas, hi(distractor_px_), cv::Size(15 * ss, 10 * ss), 20.0, 0, 360, colour, cv::FILLED);
+    cv::ellipse(canvas, hi(distractor_px_) + cv::Point(0, 3 * ss), cv::Size(11 * ss, 5 * ss), 20.0, 0, 360,
+                colour * 0.8, cv::FILLED);
+  }
+  draw_lookalikes(canvas, labels, SceneLookalike::Shape::kCushion, frame);  // on the wall, behind the body
+  draw_body(canvas, labels, pose);
+  draw_lookalikes(canvas, labels, SceneLookalike::Shape::kGlove, frame);  // the other hand, in front
 
   RenderedFrame out;
+  const Eigen::Vector3d& W = pose.p_wrist_W;
+  const double br = options_.band_radius_m;
   out.occluded = occluded;
   out.wrist_px = project_world(camera_, {cvp(W)})[0];
   if (occluded) {
@@ -292,7 +308,8 @@ RenderedFrame SceneRenderer::render(const ScenePose& pose, double drift, bool oc
     cv::ellipse(labels, c, axes, angle, 0, 360, cv::Scalar(kLabelOther), cv::FILLED);
   }
 
-  // Ground truth of what is visible of the band.
+  // Ground truth of what is visible of the band and of the look-alikes.
+  out.lookalike_boxes_px = visible_lookalikes(labels, frame);
   const cv::Mat band = labels == kLabelBand;
   const cv::Moments m = cv::moments(band, true);
   out.band_pixels = m.m00 / (ss * ss);
@@ -338,7 +355,8 @@ RenderedFrame SceneRenderer::render(const ScenePose& pose, double drift, bool oc
 }
 
 cv::Point2d place_distractor(const std::vector<cv::Point2d>& wrist_path_px, cv::Size image,
-                             double clearance_px) {
+                             double clearance_px, const cv::Mat& avoid, int avoid_half_px) {
+  const int half = avoid_half_px;
   cv::Point2d mean(0, 0);
   int n = 0;
   for (const auto& p : wrist_path_px)
@@ -357,6 +375,9 @@ cv::Point2d place_distractor(const std::vector<cv::Point2d>& wrist_path_px, cv::
       for (const auto& p : wrist_path_px)
         if (std::isfinite(p.x)) clear = std::min(clear, cv::norm(p - c));
       if (clear < clearance_px) continue;
+      if (!avoid.empty() && cv::countNonZero(avoid(cv::Rect(x - half, y - half, 2 * half, 2 * half) &
+                                                   cv::Rect(0, 0, avoid.cols, avoid.rows))) > 0)
+        continue;
       const double d = cv::norm(c - mean) + 2.0 * (clear - clearance_px);
       if (d < best_d) {
         best_d = d;

@@ -6,14 +6,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rects.hpp"
+
 namespace armtrack::vision {
 
 namespace {
 
-cv::Rect grow(const cv::Rect& r, int margin, const cv::Size& size) {
-  return cv::Rect(r.x - margin, r.y - margin, r.width + 2 * margin, r.height + 2 * margin) &
-         cv::Rect(0, 0, size.width, size.height);
-}
+using detail::grow;
+using detail::runs_out;
 
 // Channel means of every 8th pixel of every 8th row: 4800 samples of a 640x480 frame, enough for a
 // global gain and far cheaper than cv::mean over the whole frame.
@@ -35,6 +35,8 @@ cv::Vec3d sparse_mean_bgr(const cv::Mat& bgr) {
 
 Tracker::Tracker(ColourModel model, TrackerOptions options) : model_(std::move(model)), options_(options) {
   if (model_.empty()) throw VisionError("tracker: expected a colour model, got an empty one");
+  options_.lookalikes.max_speed_px_s = options_.max_speed_px_s;
+  lookalikes_ = LookalikeTracks(options_.lookalikes);
   sampled_hist_ = model_.hist.clone();
   adapted_hist_ = model_.hist.clone();
   lut_.create(1, 256, CV_8UC3);
@@ -44,6 +46,7 @@ Tracker::Tracker(ColourModel model, TrackerOptions options) : model_(std::move(m
 void Tracker::reset() {
   tracking_ = false;
   have_last_ = false;
+  anchor_ = Anchor::kNone;
   lost_streak_ = 0;
 }
 
@@ -164,42 +167,6 @@ bool Tracker::plausible(const Blob& b, bool check_jump) const {
   return true;
 }
 
-Tracker::Blob Tracker::search_whole_frame(const cv::Mat& bgr) const {
-  const int f = std::max(options_.search_downsample, 1);
-  cv::Mat small;
-  if (f > 1) {
-    cv::resize(bgr, small, cv::Size(bgr.cols / f, bgr.rows / f), 0, 0, cv::INTER_AREA);
-  } else {
-    small = bgr;
-  }
-  cv::Mat hsv, bp, binary, labels, stats, centroids;
-  back_project(small, hsv, bp);
-  cv::threshold(bp, binary, options_.blob_threshold, 255, cv::THRESH_BINARY);
-  const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
-  const double radius = options_.reacquire_radius_px + options_.reacquire_growth_px * lost_streak_;
-  const double f2 = static_cast<double>(f * f);
-  Blob best;
-  double best_score = 0.0;
-  for (int i = 1; i < n; ++i) {
-    const double area = stats.at<int>(i, cv::CC_STAT_AREA) * f2;
-    if (area < options_.min_blob_area_px * 0.5 || area > options_.max_blob_area_px) continue;
-    const cv::Point2d c(centroids.at<double>(i, 0) * f, centroids.at<double>(i, 1) * f);
-    const double d = have_last_ ? cv::norm(c - last_centroid_px_) : 0.0;
-    if (have_last_ && options_.reacquire_radius_px > 0.0 && d > radius) continue;
-    const cv::Rect r(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                     stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-    const double mean_bp = cv::mean(bp(r), labels(r) == i)[0];
-    const double score = mean_bp * std::sqrt(area) * (have_last_ ? 1.0 - 0.5 * d / radius : 1.0);
-    if (score > best_score) {
-      best_score = score;
-      best.valid = true;
-      best.bbox = cv::Rect(r.x * f, r.y * f, r.width * f, r.height * f);
-      best.centroid_px = c;
-    }
-  }
-  return best;
-}
-
 void Tracker::accept(const Blob& b, const cv::Mat& hsv_roi, const cv::Mat& mask_roi, bool reacquired,
                      BandDetection& out) {
   out.found = true;
@@ -214,6 +181,10 @@ void Tracker::accept(const Blob& b, const cv::Mat& hsv_roi, const cv::Mat& mask_
                                                                   : cv::Point2d(0, 0);
   last_centroid_px_ = b.centroid_px;
   have_last_ = true;
+  anchor_ = Anchor::kFix;
+  anchor_px_ = b.centroid_px;
+  anchor_box_px_ = b.bbox;
+  anchor_t_s_ = last_t_s_;
   ref_area_px_ = ref_area_px_ > 0.0 ? 0.8 * ref_area_px_ + 0.2 * b.area_px : b.area_px;
   window_ = b.bbox;
   tracking_ = true;
@@ -238,39 +209,36 @@ void Tracker::adapt_model(const cv::Mat& hsv, const cv::Mat& mask) {
   normalise_histogram(model_.hist, model_.options);
 }
 
-BandDetection Tracker::track(const cv::Mat& bgr) {
+BandDetection Tracker::track(const cv::Mat& bgr, const FrameInput& input) {
   CV_Assert(!bgr.empty() && bgr.type() == CV_8UC3);
+  last_t_s_ = std::isfinite(input.t_s) ? input.t_s : static_cast<double>(frames_) * options_.frame_period_s;
   ++frames_;
   update_lighting(bgr);
-  BandDetection out;
-  const int margin = static_cast<int>(options_.search_margin_px);
   if (tracking_) {
     const cv::Point shift(cvRound(velocity_px_.x), cvRound(velocity_px_.y));
     const cv::Rect predicted = window_ + shift;
-    const cv::Rect roi = grow(predicted, margin, bgr.size());
+    const cv::Rect roi = grow(predicted, static_cast<int>(options_.search_margin_px), bgr.size());
     cv::Mat hsv, mask;
     const Blob b = segment(bgr, roi, predicted, &hsv, &mask);
-    if (plausible(b, true)) {
+    // A blob that runs out of the search region is bigger than what was looked at: the band joined
+    // by something of its colour, or something else. And one where a look-alike is predicted is that
+    // look-alike, whatever its size (the band hidden beside it). Both go to the whole-frame search.
+    if (plausible(b, true) && !runs_out(b.bbox, roi, bgr.size()) &&
+        !lookalikes_.explains({b.bbox, b.centroid_px, b.area_px, b.mean_bp}, last_t_s_)) {
+      BandDetection out;
       accept(b, hsv, mask, false, out);
+      if (options_.lookalike_scan_every > 0 &&
+          frames_ % static_cast<std::uint64_t>(options_.lookalike_scan_every) == 0) {
+        scan_lookalikes(bgr, last_t_s_);
+        out.searched = true;
+      }
       return out;
     }
     tracking_ = false;
   }
-  // Lost (or never found): search the whole frame, then segment the best candidate at full
-  // resolution; anything implausible is "no detection".
-  const Blob candidate = search_whole_frame(bgr);
-  if (candidate.valid) {
-    const cv::Rect roi = grow(candidate.bbox, margin / 2 + 4, bgr.size());
-    cv::Mat hsv, mask;
-    const Blob b = segment(bgr, roi, grow(candidate.bbox, 2, bgr.size()), &hsv, &mask);
-    if (plausible(b, false)) {
-      accept(b, hsv, mask, true, out);
-      return out;
-    }
-  }
-  ++lost_streak_;
-  ++lost_frames_;
-  return out;
+  // Lost (or never found): search the whole frame for the band, then segment it at full resolution;
+  // anything implausible is "no detection".
+  return reacquire(bgr, last_t_s_, input.gate);
 }
 
 }  // namespace armtrack::vision

@@ -33,7 +33,7 @@ TEST(BadInputs, unreadable_video_names_the_file) {
   std::ofstream(text) << "this is not a video\n";
   const auto msg = error_of([&] {
     auto cap = open_video(text);
-    (void)track_video(text, {{0, 0.0}}, ColourModel{{}, cv::Mat::ones(30, 8, CV_32F), {}, 1}, {});
+    (void)track_video(text, {{0, 0.0}}, ColourModel{{}, cv::Mat::ones(30, 8, CV_32F), {}, 1, {}, 0.0}, {});
   });
   EXPECT_NE(msg.find("not_a_video.avi"), std::string::npos) << msg;
   fs::remove(text);

@@ -43,6 +43,10 @@ struct ColourModel {
   cv::Mat hist;                   ///< CV_32F, hue_bins x sat_bins, max 255
   cv::Scalar reference_mean_bgr;  ///< mean colour of the frames the samples came from
   int sample_pixels = 0;          ///< pixels that entered the histogram
+  /// Where the band was last seen when the model was saved (raw image; empty = not known) and its
+  /// area then (px, 0 = not known): where the vision node, which has no colour samples, starts.
+  cv::Rect band_box_px;
+  double band_area_px = 0.0;
   bool empty() const { return hist.empty(); }
 };
 
@@ -80,7 +84,8 @@ void normalise_histogram(cv::Mat& hist, const ColourModelOptions& options);
 cv::Mat usable_mask(const cv::Mat& hsv, const ColourModelOptions& options);
 
 void save_colour_model(const std::filesystem::path& file, const ColourModel& model);
-/// Throws VisionError naming the file and the missing or malformed field.
+/// Throws VisionError naming the file and the missing or malformed field. band_box_px and
+/// band_area_px are optional (files saved before they existed have neither).
 ColourModel load_colour_model(const std::filesystem::path& file);
 
 }  // namespace armtrack::vision
