@@ -1,4 +1,4 @@
-armtrack_add_gtest(NAME vision_integration_tests SOURCES vision_node_test.cpp cli_test.cpp
+armtrack_add_gtest(NAME vision_integration_tests SOURCES vision_node_test.cpp cli_test.cpp lookalike_node_test.cpp
                    LIBS armtrack_vision armtrack_live armtrack_io TIMEOUT 180)
 
 # The vision node on a real V4L2 device: vivid, the kernel's virtual camera, in a Debian kernel under

@@ -138,3 +138,109 @@ TEST(VisionCli, sim_video_then_track_writes_detections_near_the_wrist) {
   std::nth_element(err.begin(), err.begin() + static_cast<long>(err.size() / 2), err.end());
   EXPECT_LT(err[err.size() / 2], 3.0) << "median distance to the projected wrist, px";
 }
+
+namespace {
+
+// detections.csv against wrist_px.csv (frame,t,u,v,occluded,band_u,band_v,band_px,lookalike x,y,w,h):
+// the median distance to the wrist, detections on the look-alike, hidden frames with a detection.
+struct TrackScore {
+  double median_px = 1e9;
+  int on_lookalike = 0, hidden = 0, hidden_found = 0, found = 0;
+};
+
+TrackScore score_track(const fs::path& detections, const fs::path& wrist_px) {
+  const auto d = rows(detections), w = rows(wrist_px);
+  TrackScore s;
+  std::vector<double> err;
+  for (std::size_t k = 0; k < d.size() && k < w.size(); ++k) {
+    const bool found = d[k].size() >= 3 && !d[k][1].empty();
+    if (w[k][4] == "1") {
+      ++s.hidden;
+      s.hidden_found += found ? 1 : 0;
+      continue;
+    }
+    if (!found) continue;
+    ++s.found;
+    const double u = std::stod(d[k][1]), v = std::stod(d[k][2]);
+    err.push_back(std::hypot(u - std::stod(w[k][2]), v - std::stod(w[k][3])));
+    if (w[k].size() >= 12 && !w[k][8].empty()) {
+      const double x = std::stod(w[k][8]), y = std::stod(w[k][9]);
+      if (u >= x - 3 && u <= x + std::stod(w[k][10]) + 3 && v >= y - 3 && v <= y + std::stod(w[k][11]) + 3)
+        ++s.on_lookalike;
+    }
+  }
+  if (!err.empty()) {
+    std::nth_element(err.begin(), err.begin() + static_cast<long>(err.size() / 2), err.end());
+    s.median_px = err[err.size() / 2];
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(VisionCli, track_follows_the_marked_band_beside_a_lookalike_with_and_without_states) {
+  armtrack::io::testing::TempDir dir;
+  const auto s = dir.path() / "s";
+  int rc = -1;
+  const auto sim = run_command(armtrack_cmd() + " sim --pattern circle --duration 6 -o " + s.string(), &rc);
+  ASSERT_EQ(rc, 0) << sim;
+  const auto render =
+      run_command(armtrack_cmd() + " render " + s.string() + " --scene lookalike-hidden", &rc);
+  ASSERT_EQ(rc, 0) << render;
+  const auto w = rows(s / "wrist_px.csv");
+  ASSERT_GT(w.size(), 100u);
+  ASSERT_FALSE(w[0][8].empty()) << "no look-alike in view";
+  const int cx = std::stoi(w[0][8]) + std::stoi(w[0][10]) / 2,
+            cy = std::stoi(w[0][9]) + std::stoi(w[0][11]) / 2;
+  const std::string video = (s / "video.avi").string(), frames = (s / "frames.csv").string();
+
+  // From the user's marks, without the fusion.
+  const auto det = dir.path() / "detections.csv";
+  const auto band = dir.path() / "band.yaml";
+  const auto said = run_command(armtrack_cmd() + " track " + video + " --frames " + frames +
+                                    " --colour-samples " + (s / "colour_samples.csv").string() +
+                                    " --save-model " + band.string() + " -o " + det.string(),
+                                &rc);
+  ASSERT_EQ(rc, 0) << said;
+  // The look-alike is named where it is (its box's centre, give or take the search's half resolution).
+  const auto at = said.find("another object of the band's colour is in view at (");
+  ASSERT_NE(at, std::string::npos) << said;
+  int x = 0, y = 0;
+  ASSERT_EQ(std::sscanf(said.c_str() + at + 50, "(%d, %d)", &x, &y), 2) << said;
+  EXPECT_LE(std::abs(x - cx), 3) << said;
+  EXPECT_LE(std::abs(y - cy), 3) << said;
+  auto sc = score_track(det, s / "wrist_px.csv");
+  EXPECT_EQ(sc.on_lookalike, 0) << said;
+  EXPECT_GE(sc.hidden, 20);
+  EXPECT_LE(sc.hidden_found, sc.hidden / 20) << "detections while the band was hidden";
+  EXPECT_LT(sc.median_px, 3.0);
+  EXPECT_GT(sc.found, static_cast<int>(w.size()) - sc.hidden - 6);
+  EXPECT_TRUE(cv::FileStorage(band.string(), cv::FileStorage::READ)["band_box_px"].isSeq())
+      << "no saved region";
+
+  // From the saved model's region, with the fusion's states as the gate.
+  const auto states = dir.path() / "states.csv";
+  const auto fused = run_command(armtrack_cmd() + " fuse " + s.string() + " -o " + states.string(), &rc);
+  ASSERT_EQ(rc, 0) << fused;
+  const auto det2 = dir.path() / "detections2.csv";
+  const auto gated =
+      run_command(armtrack_cmd() + " track " + video + " --frames " + frames + " --model " + band.string() +
+                      " --camera " + (s / "camera.yaml").string() + " --subject " +
+                      (s / "subject.yaml").string() + " --states " + states.string() + " -o " + det2.string(),
+                  &rc);
+  ASSERT_EQ(rc, 0) << gated;
+  EXPECT_NE(gated.find("the fusion's gate covered"), std::string::npos) << gated;
+  EXPECT_NE(gated.find("another object of the band's colour"), std::string::npos) << gated;
+  sc = score_track(det2, s / "wrist_px.csv");
+  EXPECT_EQ(sc.on_lookalike, 0) << gated;
+  EXPECT_LE(sc.hidden_found, sc.hidden / 20) << gated;
+  EXPECT_LT(sc.median_px, 3.0) << gated;
+
+  // The gate needs the camera to project the wrist: said plainly.
+  const auto refused =
+      run_command(armtrack_cmd() + " track " + video + " --frames " + frames + " --model " + band.string() +
+                      " --states " + states.string() + " -o " + det2.string(),
+                  &rc);
+  EXPECT_EQ(rc, 2) << refused;
+  EXPECT_NE(refused.find("--states needs --camera"), std::string::npos) << refused;
+}
