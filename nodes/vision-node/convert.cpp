@@ -58,7 +58,7 @@ armtrack_msg_NodeHealth make_health(const std::string& node, const std::string& 
 }
 
 vision::WristPrior to_prior(const armtrack_msg_ArmState& s, const live::TimeBase& base) {
-  return vision::wrist_prior(live::to_est(s, base), (s.flags & armtrack_msg_ARM_AMBIGUOUS) != 0);
+  return vision::wrist_prior(live::to_est(s, base));  // ARM_AMBIGUOUS -> ambiguous
 }
 
 }  // namespace armtrack::vision_node

@@ -6,13 +6,13 @@
 
 namespace armtrack::vision {
 
-WristPrior wrist_prior(const est::ArmEstimate& e, bool ambiguous) {
+WristPrior wrist_prior(const est::ArmEstimate& e) {
   WristPrior p;
   p.t_s = e.t;
   p.p_wrist_W = e.p_wrist_W;
   p.v_wrist_W = e.v_wrist_W;
   p.cov_wrist_W = e.cov_wrist_W;
-  p.ambiguous = ambiguous;
+  p.ambiguous = e.ambiguous;
   return p;
 }
 

@@ -23,7 +23,7 @@ struct WristPrior {
 };
 
 /// The prior of an estimator state (the ArmState conversion is live::to_est).
-WristPrior wrist_prior(const est::ArmEstimate& e, bool ambiguous = false);
+WristPrior wrist_prior(const est::ArmEstimate& e);
 
 struct WristGateOptions {
   double chi2 = 13.8;         ///< Mahalanobis distance^2 bound (2 degrees of freedom, 99.9 %)
