@@ -1,15 +1,19 @@
-// armtrack-bench-vision: the vision targets of issue 4, printed beside the figures, exit 1 on a miss.
-// --help for the options (--frames N for a quicker run).
+// armtrack-bench-vision: the vision targets of issues 4 and 17, printed beside the figures, exit 1 on
+// a miss. --help for the options (--frames N for a quicker run, --parts 15 for some parts only).
 //  1. centroid error vs the projected wrist on rendered videos (lighting drift, occlusions, MJPG):
 //     median <= 1.5 px, p95 <= 4 px; >= 95 % "no detection" while occluded; reacquired within 3
 //     frames; and the paper's fixed model without normalisation on the same videos, for comparison.
-//  2. speed at 640x480 on one core: the tracker beside a bare calcBackProject + CamShift loop.
+//     1b. the same per scene with an object of the band's exact colour in view (a cushion 3x its area,
+//     a glove crossing near it, the band hidden 1 s beside the cushion), tracked from the colour
+//     samples: and no frame reporting the look-alike.
+//  2. speed at 640x480 on one core: the tracker beside a bare calcBackProject + CamShift loop (>= 2x).
 //  3. calibration on OpenCV's chessboards (opencv-doc left*.jpg, 9x6, 25 mm): RMS < 0.5 px and
 //     intrinsics within 1 % of OpenCV's reference (left_intrinsics.yml, and calibrateCamera run here).
 //  4. the vision node's per-frame latency on one rendered video at 25 frames/s: grab to publish
 //     (the node's own figure, no target) and exposure time to Detection receipt in another process.
 //  5. end to end from pixels: sim --video -> track -> fuse within 0.3 cm of fuse on the simulator's
-//     own detections of the same session (circle, rectangle, reach; --e2e-duration S, default 20).
+//     own detections of the same session (circle, rectangle, reach, and circle with the static
+//     look-alike; --e2e-duration S, default 20).
 #include "accuracy.hpp"
 #include "end_to_end.hpp"
 #include "node_latency.hpp"

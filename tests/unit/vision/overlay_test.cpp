@@ -42,3 +42,12 @@ TEST(Overlay, lost_band_draws_no_mark_only_the_message) {
   EXPECT_EQ(changed(img, blank, cv::Rect(0, 30, 320, 210)), 0) << "a mark drawn for a lost band";
   EXPECT_GT(changed(img, blank, cv::Rect(0, 0, 320, 26)), 100) << "no 'band not found' line";
 }
+
+TEST(Overlay, lookalikes_are_outlined_where_they_are) {
+  const cv::Mat blank(240, 320, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::Mat img = blank.clone();
+  draw_lookalikes(img, {{{200, 120, 40, 30}, {220.0, 135.0}, 1000.0, 200.0}});
+  EXPECT_GT(changed(img, blank, cv::Rect(198, 118, 44, 4)), 60) << "no outline along the box's top";
+  EXPECT_EQ(changed(img, blank, cv::Rect(205, 125, 30, 20)), 0) << "drawn over the object itself";
+  EXPECT_EQ(changed(img, blank, cv::Rect(0, 160, 180, 80)), 0) << "drawn away from it";
+}
