@@ -51,12 +51,14 @@ EndToEnd measure_end_to_end(const std::filesystem::path& dir, const std::string&
     for (const auto& f : track.frames) r.detections += f.found ? 1 : 0;
     io::EvalOptions eo;
     eo.skip_first_s = 1.0;  // the filter's initialisation window, as the estimator benchmark skips it
-    const auto fuse = [&](const std::vector<est::PixelDetection>& detections) {
-      const auto result = est::fuse_session(s.imu, detections, s.camera, s.subject, {}, false);
+    const auto fuse = [&](const std::vector<est::PixelDetection>& detections, bool smooth) {
+      const auto result = est::fuse_session(s.imu, detections, s.camera, s.subject, {}, smooth);
       return io::evaluate(result.estimates, s.truth, eo);
     };
-    const auto from_pixels = fuse(track.detections);
-    const auto simulated = fuse(s.detections);
+    const auto from_pixels = fuse(track.detections, false);
+    const auto simulated = fuse(s.detections, false);
+    r.wrist_rmse_pixels_smoothed_cm = fuse(track.detections, true).wrist.rmse_cm;
+    r.wrist_rmse_simulated_smoothed_cm = fuse(s.detections, true).wrist.rmse_cm;
     r.wrist_rmse_pixels_cm = from_pixels.wrist.rmse_cm;
     r.elbow_rmse_pixels_cm = from_pixels.elbow.rmse_cm;
     r.wrist_rmse_simulated_cm = simulated.wrist.rmse_cm;

@@ -10,6 +10,9 @@ namespace armtrack::bench {
 struct EndToEnd {
   double wrist_rmse_pixels_cm = 0, wrist_rmse_simulated_cm = 0;  ///< ekf-lm, after the first second
   double elbow_rmse_pixels_cm = 0, elbow_rmse_simulated_cm = 0;
+  /// The same through the offline smoother, which does not flip between the arm's two roots as the
+  /// causal filter can: what the detections themselves are worth.
+  double wrist_rmse_pixels_smoothed_cm = 0, wrist_rmse_simulated_smoothed_cm = 0;
   std::size_t frames = 0, detections = 0;  ///< tracked frames, frames with the band found
   std::string error;                       ///< why it could not be measured (empty when it was)
 };

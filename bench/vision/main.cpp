@@ -27,12 +27,14 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include <time.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -123,6 +125,14 @@ void check_score(const std::string& what, const bench::Score& s) {
   check((what + "frames to reacquire (worst)").c_str(), s.worst_reacquire_frames, 3.0, true, "fr");
 }
 
+// This thread's CPU time, s: the speed on one core, whatever else the machine is running (on a
+// shared machine the wall clock also counts the time other processes had the core).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
 std::vector<cv::Mat> decode_all(const fs::path& video) {
   auto cap = vision::open_video(video);
   std::vector<cv::Mat> frames;
@@ -138,7 +148,7 @@ double bare_camshift_fps(const std::vector<cv::Mat>& frames, const vision::Colou
   const float* ranges[] = {hr, sr};
   cv::Rect window(frames[0].cols / 3, frames[0].rows / 3, 40, 40);
   cv::Mat hsv, bp;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = thread_cpu_s();
   for (int r = 0; r < reps; ++r) {
     for (const auto& f : frames) {
       cv::cvtColor(f, hsv, cv::COLOR_BGR2HSV);
@@ -147,7 +157,7 @@ double bare_camshift_fps(const std::vector<cv::Mat>& frames, const vision::Colou
       if (window.area() < 4) window = cv::Rect(f.cols / 3, f.rows / 3, 40, 40);
     }
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = thread_cpu_s() - t0;
   return reps * static_cast<double>(frames.size()) / s;
 }
 
@@ -156,13 +166,13 @@ double tracker_fps(const std::vector<cv::Mat>& frames, const vision::ColourModel
   std::vector<cv::Point2d> start;
   for (const auto& s : samples)
     if (s.frame == samples.front().frame) start.push_back(s.p_px);
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = thread_cpu_s();
   for (int r = 0; r < reps; ++r) {
     vision::Tracker tracker(model);
     tracker.start_at(start, samples.front().frame * 0.04);
     for (const auto& f : frames) (void)tracker.track(f);
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = thread_cpu_s() - t0;
   return reps * static_cast<double>(frames.size()) / s;
 }
 
@@ -259,7 +269,7 @@ void part_accuracy(const fs::path& dir, int video_frames, std::vector<bench::Ren
 }
 
 void part_speed(const bench::RenderedVideo& circle, const bench::RenderedVideo& moving) {
-  std::printf("\n2. speed, one core, frames decoded in memory:\n");
+  std::printf("\n2. speed, one core (this thread's CPU time), frames decoded in memory:\n");
   const auto frames = decode_all(circle.video);
   const auto model = vision::model_from_video(circle.video, circle.samples);
   const double ours = tracker_fps(frames, model, circle.samples, 5);
@@ -267,11 +277,15 @@ void part_speed(const bench::RenderedVideo& circle, const bench::RenderedVideo& 
   std::printf("  bare calcBackProject + CamShift (full frame): %8.0f frames/s\n", bare);
   check("tracker (ROI, lost logic, lighting, model update)", ours, 400.0, false, "fps");
   check("ratio tracker / bare loop", ours / bare, 2.0, false, "");
+  // The video with the glove crossing: more whole-frame searches (look-alikes, the band hidden
+  // beside one); its own bare loop, measured right after, as the load of a shared machine drifts.
   const auto moving_frames = decode_all(moving.video);
-  const double ours_moving =
-      tracker_fps(moving_frames, vision::model_from_video(moving.video, moving.samples), moving.samples, 5);
-  std::printf("  the tracker on the moving look-alike's video:  %8.0f frames/s (ratio %.2f)\n", ours_moving,
-              ours_moving / bare);
+  const auto moving_model = vision::model_from_video(moving.video, moving.samples);
+  const double ours_moving = tracker_fps(moving_frames, moving_model, moving.samples, 5);
+  const double bare_moving = bare_camshift_fps(moving_frames, moving_model, 5);
+  std::printf("  the moving look-alike's video: tracker %.0f frames/s, bare loop %.0f frames/s\n",
+              ours_moving, bare_moving);
+  check("ratio tracker / bare loop, moving look-alike", ours_moving / bare_moving, 2.0, false, "");
 }
 
 }  // namespace
@@ -361,6 +375,7 @@ int main(int argc, char** argv) {
                                                        {"rectangle", "default"},
                                                        {"reach", "default"},
                                                        {"circle", "lookalike-static"}};
+    std::map<std::string, bench::EndToEnd> without_lookalike;  // by pattern
     for (const auto& [pattern_name, scene] : e2e) {
       const std::string pattern =
           std::string(pattern_name) + (std::string(scene) == "default" ? "" : std::string(", ") + scene);
@@ -375,6 +390,18 @@ int main(int argc, char** argv) {
           "%.2f\n",
           pattern.c_str(), e.frames, e.detections, e.wrist_rmse_pixels_cm, e.wrist_rmse_simulated_cm,
           e.elbow_rmse_pixels_cm, e.elbow_rmse_simulated_cm);
+      std::printf("  %-9s smoothed (offline): wrist %.2f cm from pixels vs %.2f simulated\n", "",
+                  e.wrist_rmse_pixels_smoothed_cm, e.wrist_rmse_simulated_smoothed_cm);
+      if (std::string(scene) == "default") {
+        without_lookalike[pattern_name] = e;
+      } else if (const auto it = without_lookalike.find(pattern_name); it != without_lookalike.end()) {
+        // The same session rendered without the look-alike: what the look-alike itself costs.
+        std::printf(
+            "  %-9s the look-alike's own cost (vs the same session without it): %+.2f cm, smoothed %+.2f "
+            "cm\n",
+            "", e.wrist_rmse_pixels_cm - it->second.wrist_rmse_pixels_cm,
+            e.wrist_rmse_pixels_smoothed_cm - it->second.wrist_rmse_pixels_smoothed_cm);
+      }
       const std::string what = "  " + pattern + ": wrist from pixels minus simulated";
       check(what.c_str(), e.wrist_rmse_pixels_cm - e.wrist_rmse_simulated_cm, 0.3, true, "cm");
     }

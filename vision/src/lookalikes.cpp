@@ -14,13 +14,23 @@ std::vector<ColourRegion> colour_regions(const cv::Mat& bp, int factor, int thre
   cv::threshold(bp, binary, threshold, 255, cv::THRESH_BINARY);
   const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
   const double f = factor, f2 = f * f;
+  // Every blob's back projection summed in one pass (a mask per blob costs more than the rest of
+  // the search together in a cluttered room).
+  std::vector<double> sum(static_cast<std::size_t>(n), 0.0);
+  for (int y = 0; y < bp.rows; ++y) {
+    const int* label = labels.ptr<int>(y);
+    const uchar* value = bp.ptr<uchar>(y);
+    for (int x = 0; x < bp.cols; ++x)
+      if (label[x] > 0) sum[static_cast<std::size_t>(label[x])] += value[x];
+  }
   std::vector<ColourRegion> out;
   for (int i = 1; i < n; ++i) {
-    const double area = stats.at<int>(i, cv::CC_STAT_AREA) * f2;
+    const int pixels = stats.at<int>(i, cv::CC_STAT_AREA);
+    const double area = pixels * f2;
     if (area < min_area_px) continue;
     const cv::Rect r(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
                      stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-    const double mean_bp = cv::mean(bp(r), labels(r) == i)[0];
+    const double mean_bp = sum[static_cast<std::size_t>(i)] / pixels;
     if (mean_bp < min_mean_bp) continue;
     ColourRegion c;
     c.box_px = cv::Rect(r.x * factor, r.y * factor, r.width * factor, r.height * factor);
@@ -87,6 +97,10 @@ void LookalikeTracks::update(const std::vector<ColourRegion>& regions, double t_
                                [&](const Track& k) { return t_s - k.t_seen_s > options_.forget_s; }),
                 tracks_.end());
   tracks_.insert(tracks_.end(), fresh.begin(), fresh.end());
+}
+
+bool LookalikeTracks::any_in_view() const {
+  return std::any_of(tracks_.begin(), tracks_.end(), [](const Track& k) { return k.seen_last; });
 }
 
 std::vector<ColourRegion> LookalikeTracks::in_view() const {

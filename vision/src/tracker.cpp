@@ -153,13 +153,7 @@ bool Tracker::plausible(const Blob& b, bool check_jump) const {
   // check_jump is off for a whole-frame search's candidate: it has no prediction to stay near, so it
   // must look like the band itself.
   if (!check_jump && b.mean_bp < options_.min_reacquire_backprojection) return false;
-  if (ref_area_px_ > 0.0) {
-    // The band's area changes with the view; after a long loss the reference is stale, so the
-    // allowed ratio widens with the frames lost.
-    const double limit = options_.max_area_change * (1.0 + 0.05 * lost_streak_);
-    const double ratio = b.area_px / ref_area_px_;
-    if (ratio > limit || ratio < 1.0 / limit) return false;
-  }
+  if (!area_fits(b.area_px)) return false;
   if (check_jump && have_last_) {
     const cv::Point2d predicted = last_centroid_px_ + velocity_px_;
     if (cv::norm(b.centroid_px - predicted) > options_.max_jump_px) return false;
@@ -227,8 +221,9 @@ BandDetection Tracker::track(const cv::Mat& bgr, const FrameInput& input) {
         !lookalikes_.explains({b.bbox, b.centroid_px, b.area_px, b.mean_bp}, last_t_s_)) {
       BandDetection out;
       accept(b, hsv, mask, false, out);
-      if (options_.lookalike_scan_every > 0 &&
-          frames_ % static_cast<std::uint64_t>(options_.lookalike_scan_every) == 0) {
+      const int period =
+          !lookalikes_.any_in_view() ? options_.lookalike_scan_idle : options_.lookalike_scan_every;
+      if (period > 0 && frames_ - last_scan_frame_ >= static_cast<std::uint64_t>(period)) {
         scan_lookalikes(bgr, last_t_s_);
         out.searched = true;
       }

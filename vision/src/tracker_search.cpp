@@ -36,26 +36,31 @@ void Tracker::set_max_speed_px_s(double px_s) {
   lookalikes_.set_max_speed_px_s(px_s);
 }
 
-std::vector<ColourRegion> Tracker::search_whole_frame(const cv::Mat& bgr) const {
-  const int f = std::max(options_.search_downsample, 1);
-  cv::Mat small;
-  if (f > 1) {
-    cv::resize(bgr, small, cv::Size(bgr.cols / f, bgr.rows / f), 0, 0, cv::INTER_AREA);
-  } else {
-    small = bgr;
+std::vector<ColourRegion> Tracker::search_whole_frame(const cv::Mat& bgr, int factor,
+                                                      double min_area_px) const {
+  // Halved step by step: OpenCV's area resampling is fast for a factor of 2 and five times slower
+  // for 4 in one go (measured on the benchmark's frames).
+  int f = 1;
+  cv::Mat small = bgr;
+  while (2 * f <= std::max(factor, 1)) {
+    cv::resize(small, small, cv::Size(small.cols / 2, small.rows / 2), 0, 0, cv::INTER_AREA);
+    f *= 2;
   }
   cv::Mat hsv, bp;
   back_project(small, hsv, bp);
   // Only regions that look like the band itself: a similar colour (a weaker back projection) is
   // neither a candidate nor a look-alike.
-  return colour_regions(bp, f, options_.blob_threshold, options_.min_blob_area_px * 0.5,
-                        options_.min_reacquire_backprojection);
+  return colour_regions(bp, f, options_.blob_threshold, min_area_px, options_.min_reacquire_backprojection);
 }
 
 void Tracker::scan_lookalikes(const cv::Mat& bgr, double t_s) {
+  last_scan_frame_ = frames_;
   std::vector<ColourRegion> others;
   const cv::Rect band = detail::grow(window_, 2, bgr.size());
-  for (const auto& r : search_whole_frame(bgr))
+  // Look-alikes are at least the size a track needs: half the search's resolution does for them, and
+  // costs a quarter (connected components on a cluttered room are most of a search's time).
+  const int f = 2 * std::max(options_.search_downsample, 1);
+  for (const auto& r : search_whole_frame(bgr, f, options_.lookalikes.min_area_px))
     if ((r.box_px & band).area() == 0) others.push_back(r);
   lookalikes_.update(others, t_s);
 }
@@ -72,23 +77,36 @@ bool Tracker::within_reach(const ColourRegion& r, double t_s) const {
   return cv::norm(r.centroid_px - anchor_px_) <= reach;
 }
 
+double Tracker::area_limit() const {
+  // The band's area changes with the view; after a long loss the reference is stale, so the allowed
+  // ratio widens with the frames lost.
+  return options_.max_area_change * (1.0 + 0.05 * lost_streak_);
+}
+
 bool Tracker::area_fits(double area_px) const {
   if (ref_area_px_ <= 0.0) return true;
-  const double limit = options_.max_area_change * (1.0 + 0.05 * lost_streak_);
   const double ratio = area_px / ref_area_px_;
-  return ratio <= limit && ratio >= 1.0 / limit;
+  return ratio <= area_limit() && ratio >= 1.0 / area_limit();
+}
+
+bool Tracker::certainly_not_band(const ColourRegion& r, double t_s) const {
+  if (lookalikes_.explains(r, t_s) || r.area_px > options_.max_blob_area_px) return true;
+  if (anchor_ != Anchor::kFix && anchor_ != Anchor::kSamples) return false;
+  if (!within_reach(r, t_s)) return true;
+  // Much bigger than the band was at its last fix: its area cannot grow that fast (a smaller region
+  // may be the band coming out from behind something, and is not barred).
+  return anchor_ == Anchor::kFix && ref_area_px_ > 0.0 && r.area_px > ref_area_px_ * area_limit();
 }
 
 int Tracker::choose(const std::vector<ColourRegion>& regions, double t_s, const ImageGate* gate,
                     BandDetection& out) {
-  // Each region is a known look-alike, certainly not the band (too big, out of its reach), outside
-  // the fusion's gate, of the wrong size, or a candidate.
+  // Each region is a known look-alike or certainly not the band, outside the fusion's gate, of the
+  // wrong size, or a candidate.
   std::vector<int> candidates;
   bool lookalike = false, outside_gate = false;
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const ColourRegion& r = regions[i];
-    if (lookalikes_.explains(r, t_s) || r.area_px > options_.max_blob_area_px ||
-        (anchor_ != Anchor::kRegion && !within_reach(r, t_s))) {
+    if (certainly_not_band(r, t_s)) {
       lookalike = true;
     } else if (gate && !gate->contains(r.centroid_px)) {
       outside_gate = true;
@@ -126,7 +144,9 @@ int Tracker::choose(const std::vector<ColourRegion>& regions, double t_s, const 
 BandDetection Tracker::reacquire(const cv::Mat& bgr, double t_s, const ImageGate* gate) {
   BandDetection out;
   out.searched = true;
-  const std::vector<ColourRegion> regions = search_whole_frame(bgr);
+  last_scan_frame_ = frames_;
+  const std::vector<ColourRegion> regions =
+      search_whole_frame(bgr, options_.search_downsample, options_.min_blob_area_px * 0.5);
   const int i = choose(regions, t_s, gate, out);
   bool found = false;
   if (i >= 0) {
@@ -143,15 +163,12 @@ BandDetection Tracker::reacquire(const cv::Mat& bgr, double t_s, const ImageGate
     }
   }
   // The look-alikes: with the band found, every other region; without, only those that are certainly
-  // not the band (known ones, too big, out of its reach): a region that is not the band only by the
-  // fusion's word or by its size may be the band coming back, and must not be barred as a look-alike.
+  // not the band: one that is not the band only by the fusion's word, or smaller than the band, may
+  // be the band coming back, and must not be barred as a look-alike.
   std::vector<ColourRegion> others;
   const cv::Rect band = detail::grow(window_, 2, bgr.size());  // the pieces of the band found
-  for (const ColourRegion& r : regions) {
-    const bool certain = lookalikes_.explains(r, t_s) || r.area_px > options_.max_blob_area_px ||
-                         (anchor_ != Anchor::kRegion && anchor_ != Anchor::kNone && !within_reach(r, t_s));
-    if (found ? (r.box_px & band).area() == 0 : certain) others.push_back(r);
-  }
+  for (const ColourRegion& r : regions)
+    if (found ? (r.box_px & band).area() == 0 : certainly_not_band(r, t_s)) others.push_back(r);
   lookalikes_.update(others, t_s);
   if (!found) {
     ++lost_streak_;

@@ -140,7 +140,7 @@ TEST(Lookalikes, a_glove_that_appears_later_is_named_and_never_taken_for_the_ban
     }
   }
   EXPECT_GE(named_at, 12);
-  EXPECT_LE(named_at, 12 + TrackerOptions{}.lookalike_scan_every);
+  EXPECT_LE(named_at, 12 + TrackerOptions{}.lookalike_scan_idle);
 }
 
 TEST(Lookalikes, the_gate_rejects_a_lookalike_outside_it_and_accepts_the_band_inside) {

@@ -49,6 +49,7 @@ class LookalikeTracks {
   bool explains(const ColourRegion& r, double t_s) const;
   /// The look-alikes the last update saw, largest first.
   std::vector<ColourRegion> in_view() const;
+  bool any_in_view() const;
   void clear() { tracks_.clear(); }
   const LookalikeOptions& options() const { return options_; }
   void set_max_speed_px_s(double px_s) { options_.max_speed_px_s = px_s; }

@@ -55,10 +55,14 @@ struct TrackerOptions {
   /// candidate farther from the last fix than this times the time since, plus reach_margin_px, is not
   /// the band.
   double max_speed_px_s = 1250.0;
-  double reach_margin_px = 20.0;       ///< see max_speed_px_s (the band's own size and jitter), px
-  double start_radius_px = 80.0;       ///< start_near: the band is taken within this of its region, px
-  double frame_period_s = 0.04;        ///< track(bgr) without a time: frames this far apart, s
-  int lookalike_scan_every = 5;        ///< while tracking, look for look-alikes every this many frames
+  double reach_margin_px = 20.0;  ///< see max_speed_px_s (the band's own size and jitter), px
+  double start_radius_px = 80.0;  ///< start_near: the band is taken within this of its region, px
+  double frame_period_s = 0.04;   ///< track(bgr) without a time: frames this far apart, s
+  /// While tracking, the whole frame is searched for look-alikes every this many frames when some are
+  /// in view (to follow them), and every lookalike_scan_idle frames when none is (to see one come);
+  /// 0 = never (only the searches after a loss).
+  int lookalike_scan_every = 5;
+  int lookalike_scan_idle = 25;
   LookalikeOptions lookalikes;         ///< how look-alikes are followed (max_speed_px_s is set from above)
   int search_downsample = 2;           ///< the whole-frame search runs at 1/this resolution
   bool normalise_lighting = true;      ///< gain each channel to the sampling frames' means
@@ -141,11 +145,16 @@ class Tracker {
   void back_project(const cv::Mat& bgr_roi, cv::Mat& hsv, cv::Mat& bp) const;
   Blob segment(const cv::Mat& bgr, const cv::Rect& roi, const cv::Rect& window, cv::Mat* hsv_out,
                cv::Mat* mask_out) const;
-  std::vector<ColourRegion> search_whole_frame(const cv::Mat& bgr) const;
+  /// The regions of the band's colour at 1/factor resolution of at least min_area_px.
+  std::vector<ColourRegion> search_whole_frame(const cv::Mat& bgr, int factor, double min_area_px) const;
   void scan_lookalikes(const cv::Mat& bgr, double t_s);
   int choose(const std::vector<ColourRegion>& regions, double t_s, const ImageGate* gate, BandDetection& out);
   bool within_reach(const ColourRegion& r, double t_s) const;
+  double area_limit() const;
   bool area_fits(double area_px) const;
+  /// A known look-alike, or a region that cannot be the band (too big for a band, out of its reach
+  /// since the last fix, or far bigger than it was): a look-alike even while the band is lost.
+  bool certainly_not_band(const ColourRegion& r, double t_s) const;
   bool plausible(const Blob& b, bool check_jump) const;
   BandDetection reacquire(const cv::Mat& bgr, double t_s, const ImageGate* gate);
   void accept(const Blob& b, const cv::Mat& hsv_roi, const cv::Mat& mask_roi, bool reacquired,
@@ -170,6 +179,7 @@ class Tracker {
   double anchor_t_s_ = 0.0;
   double last_t_s_ = 0.0;
   LookalikeTracks lookalikes_;
+  std::uint64_t last_scan_frame_ = 0;  // frames_ at the last whole-frame search
   double ref_area_px_ = 0.0;
   int lost_streak_ = 0;
   int confident_frames_ = 0;
