@@ -39,6 +39,9 @@ struct FeedOptions {
   bool detections = false;       // publish detections.csv
   bool open_session = false;     // publish the SessionInfo ourselves (subject/camera from the folder)
   bool malformed = false;        // publish malformed IMU samples (NaN, wrong sensor, backwards, future)
+  int64_t loop = 1;              // play the folder this many times, back to back (a soak run)
+  bool stamp_now = false;        // paced by the steady clock, stamped with the wall clock at publication
+                                 // (as a sensor node stamps on receipt: a wall-clock step shows in them)
   double lead = 1.0;             // s between the session start and sample time 0
   double camera_latency = 0.04;  // s from exposure to publication of a detection
   double duration = 0.0;         // s; 0 = until the folder ends
@@ -99,6 +102,12 @@ bool find_session(Patient& p, std::chrono::seconds timeout) {
     std::this_thread::sleep_for(20ms);
   }
   return false;
+}
+
+int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 armtrack_msg_ImuSample imu_msg(const est::ImuMeasurement& m, const Patient& p, uint64_t seq, int64_t sensor) {
@@ -163,6 +172,9 @@ int main(int argc, char** argv) {
   opts.add("detections", o.detections, "publish detections.csv as Detection");
   opts.add("open-session", o.open_session,
            "publish the SessionInfo (subject/camera from the folder) ourselves");
+  opts.add("loop", o.loop, "play the folder this many times back to back, sample times continuing");
+  opts.add("stamp-now", o.stamp_now,
+           "pace by the steady clock and stamp each sample with the wall clock when it is published");
   opts.add("malformed", o.malformed,
            "publish malformed IMU samples beside (NaN, wrong sensor, backwards, future)");
   opts.add("lead", o.lead, "seconds from the session start to sample time 0");
@@ -247,24 +259,40 @@ int main(int argc, char** argv) {
     }
     const int64_t t0 = patients.front().t0_ns;
     uint64_t published = 0, skipped = 0, bad = 0;
-    for (const auto& e : events) {
-      if (live::stop_requested()) break;
-      const int64_t due = t0 + static_cast<int64_t>(e.t_pub * 1e9);
-      const int64_t now = dds::now_ns();
-      if (now - due > 50'000'000) {  // long past (a restarted feed): skip to the present
-        ++skipped;
-        continue;
-      }
-      if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
-      for (auto& p : patients) {
-        if (e.imu) {
-          const auto s = imu_msg(folder.imu[e.i], p, e.i, o.sensor_id);
-          if (o.malformed) p.imu->write(malformed(s, bad++, dds::now_ns()));
-          if (o.imu) p.imu->write(s);
-        } else {
-          p.det->write(det_msg(folder.detections[e.i], p, e.i, o.camera_id));
+    // --stamp-now: the schedule runs on the steady clock (a wall-clock step does not pause it).
+    const int64_t steady_to_wall = dds::now_ns() - steady_ns();
+    // --loop: lap k plays the folder again k periods later (times and sequence numbers continue).
+    const double period_s =
+        folder.imu.empty()
+            ? 0.0
+            : folder.imu.back().t + (folder.imu.size() > 1 ? folder.imu[1].t - folder.imu[0].t : 0.01);
+    for (int64_t lap = 0; lap < std::max<int64_t>(1, o.loop) && !live::stop_requested(); ++lap) {
+      const int64_t shift = static_cast<int64_t>(std::llround(static_cast<double>(lap) * period_s * 1e9));
+      for (auto& p : patients) p.t0_ns = t0 + shift;
+      for (const auto& e : events) {
+        if (live::stop_requested()) break;
+        const int64_t due = t0 + shift + static_cast<int64_t>(e.t_pub * 1e9);
+        const int64_t now = o.stamp_now ? steady_ns() + steady_to_wall : dds::now_ns();
+        if (now - due > 50'000'000) {  // long past (a restarted feed): skip to the present
+          ++skipped;
+          continue;
         }
-        ++published;
+        if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
+        for (auto& p : patients) {
+          if (e.imu) {
+            auto s = imu_msg(folder.imu[e.i], p, e.i + static_cast<uint64_t>(lap) * folder.imu.size(),
+                             o.sensor_id);
+            if (o.stamp_now) s.t_meas_ns = dds::now_ns();
+            if (o.malformed) p.imu->write(malformed(s, bad++, dds::now_ns()));
+            if (o.imu) p.imu->write(s);
+          } else {
+            auto d = det_msg(folder.detections[e.i], p,
+                             e.i + static_cast<uint64_t>(lap) * folder.detections.size(), o.camera_id);
+            if (o.stamp_now) d.t_exposure_ns = dds::now_ns() - static_cast<int64_t>(o.camera_latency * 1e9);
+            p.det->write(d);
+          }
+          ++published;
+        }
       }
     }
     std::fprintf(stderr,
