@@ -117,8 +117,28 @@ std::string BusView::table(int64_t now_ns) const {
                     static_cast<unsigned long long>(h.deadline_missed), h.alarms, h.status);
       o << line;
     }
+    o << lookalike_lines();
   }
   return o.str();
+}
+
+// Issue 17: a vision node that sees other objects of the band's colour says how many and where the
+// largest is; the monitor shows it on its own line, for people watching (not an alarm: the node
+// never takes one for the band, but the user should move it away).
+std::string BusView::lookalike_lines() const {
+  std::string out;
+  char line[256];
+  for (const auto& [k, h] : health_) {
+    if (h.lookalike_count == 0) continue;
+    const double* b = h.lookalike_box_px;
+    std::snprintf(line, sizeof line,
+                  "%s %s %s: %u other object%s of the band's colour in view, largest at "
+                  "(%.0f, %.0f), %.0fx%.0f px\n",
+                  out.empty() ? "\nLOOK-ALIKES " : "            ", h.node, h.patient_id, h.lookalike_count,
+                  h.lookalike_count == 1 ? "" : "s", b[0] + b[2] / 2, b[1] + b[3] / 2, b[2], b[3]);
+    out += line;
+  }
+  return out;
 }
 
 std::string BusView::json(int64_t now_ns) const {
@@ -147,20 +167,24 @@ std::string BusView::json(int64_t now_ns) const {
                       {"samples_lost", t.lost},
                       {"samples_rejected", t.rejected}});
   for (const auto& [k, h] : health_)
-    health.push_back({{"node", std::string(h.node)},
-                      {"topic", std::string(h.topic)},
-                      {"patient", std::string(h.patient_id)},
-                      {"reader", h.reader},
-                      {"rate_hz", h.rate_hz},
-                      {"samples", h.samples},
-                      {"samples_rejected", h.samples_rejected},
-                      {"samples_lost", h.samples_lost},
-                      {"deadline_missed", h.deadline_missed},
-                      {"alive", h.alive},
-                      {"latency_p50_us", h.latency_p50_us},
-                      {"latency_p99_us", h.latency_p99_us},
-                      {"alarms", h.alarms},
-                      {"status", std::string(h.status)}});
+    health.push_back(
+        {{"node", std::string(h.node)},
+         {"topic", std::string(h.topic)},
+         {"patient", std::string(h.patient_id)},
+         {"reader", h.reader},
+         {"rate_hz", h.rate_hz},
+         {"samples", h.samples},
+         {"samples_rejected", h.samples_rejected},
+         {"samples_lost", h.samples_lost},
+         {"deadline_missed", h.deadline_missed},
+         {"alive", h.alive},
+         {"latency_p50_us", h.latency_p50_us},
+         {"latency_p99_us", h.latency_p99_us},
+         {"alarms", h.alarms},
+         {"status", std::string(h.status)},
+         {"lookalike_count", h.lookalike_count},
+         {"lookalike_box_px",
+          {h.lookalike_box_px[0], h.lookalike_box_px[1], h.lookalike_box_px[2], h.lookalike_box_px[3]}}});
   const Json o = {{"t_ns", now_ns}, {"writers", writers}, {"topics", topics}, {"health", health}};
   // A status string from the bus is not trusted to be UTF-8: bad bytes are replaced, never thrown on.
   return o.dump(-1, ' ', false, Json::error_handler_t::replace);

@@ -68,6 +68,7 @@ class BusView {
   std::string json(int64_t now_ns) const;
 
  private:
+  std::string lookalike_lines() const;  // the vision nodes' look-alikes in view, for the table
   std::map<WriterKey, WriterStats> writers_;
   std::map<std::string, TopicStatus> topics_;
   std::map<std::tuple<std::string, std::string, std::string>, armtrack_msg_NodeHealth> health_;

@@ -1,8 +1,9 @@
 // armtrack monitor: a live, top-like view of the armtrack bus. Per topic and writer: rate against
 // the profile's expected rate, samples lost (sequence gaps), end-to-end latency from measurement
 // time to receipt here; per topic the reader's deadline-missed and liveliness statuses; the nodes'
-// NodeHealth reports. --json prints one JSON object per period; --fail-on-alarm exits 1 when any
-// alarm was raised during the run.
+// NodeHealth reports, with a vision node's other objects of the band's colour in view. --json
+// prints one JSON object per period; --fail-on-alarm exits 1 when any alarm was raised during the
+// run.
 #include "bus_view.hpp"
 
 #include <armtrack/dds/clock.hpp>

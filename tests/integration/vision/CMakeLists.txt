@@ -1,5 +1,6 @@
+find_package(nlohmann_json 3.11 REQUIRED)
 armtrack_add_gtest(NAME vision_integration_tests SOURCES vision_node_test.cpp cli_test.cpp lookalike_node_test.cpp
-                   LIBS armtrack_vision armtrack_live armtrack_io TIMEOUT 180)
+                   LIBS armtrack_vision armtrack_live armtrack_io nlohmann_json::nlohmann_json TIMEOUT 180)
 
 # The vision node on a real V4L2 device: vivid, the kernel's virtual camera, in a Debian kernel under
 # qemu (this machine's kernel has no V4L2 test driver). Capture, the capture-time clock mapping,

@@ -1,13 +1,16 @@
 // Issue 17: the vision node on a rendered video with an object of the band's exact colour in view and
 // the band hidden for a second, a fusion node feeding it ArmState (session opener, simulated IMU on
 // the node's clock, fusion node, vision node: separate processes on loopback DDS). No Detection may
-// come from the look-alike, and the node's NodeHealth must name it.
+// come from the look-alike, and the node's NodeHealth must name it; `armtrack monitor` shows it.
 #include <armtrack/dds/clock.hpp>
 #include <armtrack/qos/topics.hpp>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include <signal.h>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -50,6 +53,24 @@ std::vector<FrameTruth> read_truth(const std::filesystem::path& file) {
   return out;
 }
 
+// The last look-alike a vision node reported in `armtrack monitor --json`'s lines: {count, x, y, w, h}
+// (all 0 when it never reported one).
+std::array<double, 5> monitor_lookalike(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::array<double, 5> last{};
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.contains("health")) continue;
+    for (const auto& h : j["health"])
+      if (h.value("node", "") == "vision" && h.value("lookalike_count", 0u) > 0) {
+        const auto& b = h["lookalike_box_px"];
+        last = {h["lookalike_count"].get<double>(), b[0].get<double>(), b[1].get<double>(),
+                b[2].get<double>(), b[3].get<double>()};
+      }
+  }
+  return last;
+}
+
 }  // namespace
 
 TEST(VisionNodeLookalikes, no_detection_from_the_lookalike_and_node_health_names_it) {
@@ -78,6 +99,10 @@ TEST(VisionNodeLookalikes, no_detection_from_the_lookalike_and_node_health_names
   Process fusion({exe("fusion-node"), "--patients", patient});
   Process imu({exe("live-feed"), "--session", s, "--patients", patient, "--imu", "--clock-from-detections",
                "--wait", "60"});
+  const auto monitor_log = dir.path() / "monitor.log";
+  Process monitor({"/bin/sh", "-c",
+                   "exec '" + exe("monitor") + "' --patient " + patient + " --json --interval 1 >'" +
+                       monitor_log.string() + "' 2>&1"});
   Process vision({exe("vision-node"), "--video", s + "/video.avi", "--frames", s + "/frames.csv",
                   "--colour-samples", s + "/colour_samples.csv", "--patient", patient, "--health-period",
                   "0.5"});
@@ -134,4 +159,12 @@ TEST(VisionNodeLookalikes, no_detection_from_the_lookalike_and_node_health_names
   ASSERT_NE(at, nullptr) << ah.status;
   ASSERT_EQ(std::sscanf(at, "gates reacquisitions (%llu frames gated)", &gated), 1) << ah.status;
   EXPECT_GT(gated, truth.size() / 2) << "the fusion's gate was there for few frames: " << ah.status;
+
+  // What someone watching the bus sees: the monitor's JSON names the look-alike where it is.
+  monitor.signal(SIGINT);
+  EXPECT_EQ(monitor.wait(10s), 0);
+  const auto seen = monitor_lookalike(monitor_log);
+  EXPECT_EQ(seen[0], 1.0) << "armtrack monitor did not show the look-alike";
+  EXPECT_NEAR(seen[1] + seen[3] / 2, box.x + box.width / 2.0, 4.0);
+  EXPECT_NEAR(seen[2] + seen[4] / 2, box.y + box.height / 2.0, 4.0);
 }
