@@ -43,12 +43,14 @@ RenderedVideo render_video(const std::filesystem::path& dir, const std::string& 
     const bool occ = scene == vision::SceneKind::kLookalikeHidden
                          ? plan.hidden(k)
                          : (k >= gap1 && k < gap1 + gap_len) || (k >= gap2 && k < gap2 + gap_len);
-    const auto f = renderer.render(vision::arm_pose(subject, motion, t), k / double(frames - 1), occ, k);
+    const auto pose = vision::arm_pose(subject, motion, t);
+    const auto f = renderer.render(pose, k / double(frames - 1), occ, k);
     writer.write(f.bgr);
     v.times.push_back({k, t});
     v.wrist_px.push_back(f.wrist_px);
     v.occluded.push_back(occ);
     v.lookalikes.push_back(f.lookalike_boxes_px);
+    v.wrist_W.push_back(pose.p_wrist_W);
     if (!occ && f.band_pixels > 40 && v.samples.size() < 5 && visible++ % 3 == 0) {
       v.samples.push_back({k, f.band_inner_px});
     }

@@ -17,6 +17,7 @@ struct RenderedVideo {
   std::vector<cv::Point2d> wrist_px;
   std::vector<bool> occluded;
   std::vector<std::vector<cv::Rect>> lookalikes;  ///< per frame, the look-alikes in view
+  std::vector<Eigen::Vector3d> wrist_W;           ///< per frame, the true wrist, m (IMU earth frame)
 };
 
 /// Renders `frames` frames of a synthetic motion at 25 Hz with lighting drift into dir/NAME.avi: two

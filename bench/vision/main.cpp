@@ -5,7 +5,8 @@
 //     frames; and the paper's fixed model without normalisation on the same videos, for comparison.
 //     1b. the same per scene with an object of the band's exact colour in view (a cushion 3x its area,
 //     a glove crossing near it, the band hidden 1 s beside the cushion), tracked from the colour
-//     samples: and no frame reporting the look-alike.
+//     samples: and no frame reporting the look-alike; the false-lock rate pooled over them.
+//     1c. the vision node's start rule without samples, with and without the fusion's gate.
 //  2. speed at 640x480 on one core: the tracker beside a bare calcBackProject + CamShift loop (>= 2x).
 //  3. calibration on OpenCV's chessboards (opencv-doc left*.jpg, 9x6, 25 mm): RMS < 0.5 px and
 //     intrinsics within 1 % of OpenCV's reference (left_intrinsics.yml, and calibrateCamera run here).
@@ -16,6 +17,7 @@
 //     look-alike; --e2e-duration S, default 20).
 #include "accuracy.hpp"
 #include "end_to_end.hpp"
+#include "lookalike_parts.hpp"
 #include "node_latency.hpp"
 
 #include <armtrack/live/options.hpp>
@@ -27,7 +29,6 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include <time.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -125,14 +126,6 @@ void check_score(const std::string& what, const bench::Score& s) {
   check((what + "frames to reacquire (worst)").c_str(), s.worst_reacquire_frames, 3.0, true, "fr");
 }
 
-// This thread's CPU time, s: the speed on one core, whatever else the machine is running (on a
-// shared machine the wall clock also counts the time other processes had the core).
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
-
 std::vector<cv::Mat> decode_all(const fs::path& video) {
   auto cap = vision::open_video(video);
   std::vector<cv::Mat> frames;
@@ -148,7 +141,7 @@ double bare_camshift_fps(const std::vector<cv::Mat>& frames, const vision::Colou
   const float* ranges[] = {hr, sr};
   cv::Rect window(frames[0].cols / 3, frames[0].rows / 3, 40, 40);
   cv::Mat hsv, bp;
-  const double t0 = thread_cpu_s();
+  const double t0 = bench::thread_cpu_s();
   for (int r = 0; r < reps; ++r) {
     for (const auto& f : frames) {
       cv::cvtColor(f, hsv, cv::COLOR_BGR2HSV);
@@ -157,22 +150,7 @@ double bare_camshift_fps(const std::vector<cv::Mat>& frames, const vision::Colou
       if (window.area() < 4) window = cv::Rect(f.cols / 3, f.rows / 3, 40, 40);
     }
   }
-  const double s = thread_cpu_s() - t0;
-  return reps * static_cast<double>(frames.size()) / s;
-}
-
-double tracker_fps(const std::vector<cv::Mat>& frames, const vision::ColourModel& model,
-                   const std::vector<vision::ColourSample>& samples, int reps) {
-  std::vector<cv::Point2d> start;
-  for (const auto& s : samples)
-    if (s.frame == samples.front().frame) start.push_back(s.p_px);
-  const double t0 = thread_cpu_s();
-  for (int r = 0; r < reps; ++r) {
-    vision::Tracker tracker(model);
-    tracker.start_at(start, samples.front().frame * 0.04);
-    for (const auto& f : frames) (void)tracker.track(f);
-  }
-  const double s = thread_cpu_s() - t0;
+  const double s = bench::thread_cpu_s() - t0;
   return reps * static_cast<double>(frames.size()) / s;
 }
 
@@ -259,20 +237,29 @@ void part_accuracy(const fs::path& dir, int video_frames, std::vector<bench::Ren
       "    the fusion's gate: a cushion 3x the band's area beside the wrist's path; the other hand in a\n"
       "    glove of that colour crossing 50 px from the band, once while the band is hidden; the band\n"
       "    hidden for 1 s beside the cushion:\n");
+  std::vector<bench::Score> scores;
+  std::vector<const char*> names;
   for (const auto& sc : kLookalikeScenes) {
     lookalike_videos.push_back(bench::render_video(dir, sc.motion, video_frames, sc.seed, sc.kind));
-    const auto s = track_scene(lookalike_videos.back(), {}, true, label(sc));
-    const std::string what = std::string(vision::scene_name(sc.kind)) + ": ";
-    check_score(what, s);
-    check((what + "frames reporting the look-alike").c_str(), s.on_lookalike, 0.0, true, "fr");
+    scores.push_back(track_scene(lookalike_videos.back(), {}, true, label(sc)));
+    names.push_back(vision::scene_name(sc.kind));
+    const std::string what = std::string(names.back()) + ": ";
+    check_score(what, scores.back());
+    check((what + "frames reporting the look-alike").c_str(), scores.back().on_lookalike, 0.0, true, "fr");
   }
+  bench::false_lock_rate(scores, check);
+  std::printf(
+      "\n1c. the vision node's start without colour samples (a model saved without the band's region), on\n"
+      "    the same videos: without a gate it must refuse to guess between look-alikes; with the fusion's\n"
+      "    gate (the wrist 2 cm off the truth plus 1 cm noise, 3 cm sigma) it starts on the band:\n");
+  bench::start_without_samples(lookalike_videos, names, check);
 }
 
 void part_speed(const bench::RenderedVideo& circle, const bench::RenderedVideo& moving) {
   std::printf("\n2. speed, one core (this thread's CPU time), frames decoded in memory:\n");
   const auto frames = decode_all(circle.video);
   const auto model = vision::model_from_video(circle.video, circle.samples);
-  const double ours = tracker_fps(frames, model, circle.samples, 5);
+  const double ours = bench::tracker_fps(frames, model, circle.samples, 5);
   const double bare = bare_camshift_fps(frames, model, 5);
   std::printf("  bare calcBackProject + CamShift (full frame): %8.0f frames/s\n", bare);
   check("tracker (ROI, lost logic, lighting, model update)", ours, 400.0, false, "fps");
@@ -281,11 +268,12 @@ void part_speed(const bench::RenderedVideo& circle, const bench::RenderedVideo& 
   // beside one); its own bare loop, measured right after, as the load of a shared machine drifts.
   const auto moving_frames = decode_all(moving.video);
   const auto moving_model = vision::model_from_video(moving.video, moving.samples);
-  const double ours_moving = tracker_fps(moving_frames, moving_model, moving.samples, 5);
+  const double ours_moving = bench::tracker_fps(moving_frames, moving_model, moving.samples, 5);
   const double bare_moving = bare_camshift_fps(moving_frames, moving_model, 5);
   std::printf("  the moving look-alike's video: tracker %.0f frames/s, bare loop %.0f frames/s\n",
               ours_moving, bare_moving);
   check("ratio tracker / bare loop, moving look-alike", ours_moving / bare_moving, 2.0, false, "");
+  bench::lookalike_search_cost(moving_frames, moving);
 }
 
 }  // namespace
@@ -401,6 +389,10 @@ int main(int argc, char** argv) {
             "cm\n",
             "", e.wrist_rmse_pixels_cm - it->second.wrist_rmse_pixels_cm,
             e.wrist_rmse_pixels_smoothed_cm - it->second.wrist_rmse_pixels_smoothed_cm);
+        // What the tracker's handling of the look-alike adds, whatever the causal filter does with
+        // the same detections (its root choice is issue 16's): held to the same 0.3 cm.
+        check(("  " + pattern + ": the look-alike's own cost").c_str(),
+              e.wrist_rmse_pixels_cm - it->second.wrist_rmse_pixels_cm, 0.3, true, "cm");
       }
       const std::string what = "  " + pattern + ": wrist from pixels minus simulated";
       check(what.c_str(), e.wrist_rmse_pixels_cm - e.wrist_rmse_simulated_cm, 0.3, true, "cm");

@@ -87,8 +87,13 @@ std::string refusal_message(const BandDetection& d) {
           std::string("(") + std::to_string(b.x + b.width / 2) + ", " + std::to_string(b.y + b.height / 2) +
           ")";
   }
-  return std::to_string(d.candidates.size()) + " regions of the band's colour are in view, at " + at +
-         ", and nothing says which one is the band: not guessing (mark the band with colour samples, "
+  const std::string what =
+      d.candidates.size() == 1
+          ? "1 region of the band's colour is in view, at " + at +
+                ", but another was in view beside it before,"
+          : std::to_string(d.candidates.size()) + " regions of the band's colour are in view, at " + at + ",";
+  return what +
+         " and nothing says which one is the band: not guessing (mark the band with colour samples, "
          "start from a model saved with the band's region, or give the fusion's prediction)";
 }
 

@@ -47,6 +47,7 @@ void Tracker::reset() {
   tracking_ = false;
   have_last_ = false;
   anchor_ = Anchor::kNone;
+  undecided_ = false;
   lost_streak_ = 0;
 }
 

@@ -133,9 +133,13 @@ int Tracker::choose(const std::vector<ColourRegion>& regions, double t_s, const 
     if (!near.empty()) return nearest(anchor_px_, near);
   }
   // No band history: only a candidate that nothing else could be confused with. Inside the fusion's
-  // (trusted) gate, the single one there; without it, the single region of the band's colour in view.
-  const bool single = candidates.size() == 1 && (gate && gate->trusted ? true : !lookalike && !outside_gate);
+  // (trusted) gate, the single one there; without it, the single region of the band's colour in view,
+  // and only if there never were several: a cushion alone in view while the band is hidden is not
+  // the band.
+  const bool single =
+      candidates.size() == 1 && (gate && gate->trusted ? true : !lookalike && !outside_gate && !undecided_);
   if (single) return candidates.front();
+  undecided_ = undecided_ || candidates.size() > 1;
   out.miss = Miss::kAmbiguous;
   for (const int i : candidates) out.candidates.push_back(regions[static_cast<std::size_t>(i)]);
   return -1;

@@ -2,6 +2,7 @@
 #include <armtrack/vision/camera_cv.hpp>
 #include <armtrack/vision/colour_model.hpp>
 #include <armtrack/vision/lookalikes.hpp>
+#include <armtrack/vision/offline.hpp>
 #include <armtrack/vision/scene.hpp>
 #include <armtrack/vision/synthetic.hpp>
 #include <armtrack/vision/tracker.hpp>
@@ -104,6 +105,31 @@ TEST(Lookalikes, starts_at_the_samples_with_a_bigger_lookalike_in_frame_0) {
   const cv::Rect truth = c.frames.back().lookalike_boxes_px.front();
   const cv::Point2d centre(truth.x + truth.width / 2.0, truth.y + truth.height / 2.0);
   EXPECT_LT(cv::norm(seen.front().centroid_px - centre), 4.0);
+}
+
+TEST(Lookalikes, without_a_start_the_cushion_alone_while_the_band_hides_is_not_taken) {
+  // A tracker with no start (a model saved without the band's region, no fusion yet) refuses between
+  // the band and the cushion; then the band hides (frames 6-14) and the cushion is the only region of
+  // the band's colour in view: still not the band. With the fusion's gate on the band it starts.
+  const Clip c = render(
+      20, [](const auto& path) { return cushion_beside(path, -75.0); }, 6, 15);
+  Tracker blind(c.model);
+  for (std::size_t k = 0; k < c.frames.size(); ++k) {
+    const auto d = blind.track(c.frames[k].bgr, {static_cast<double>(k) / 25.0, nullptr});
+    EXPECT_FALSE(d.found) << "frame " << k << ": took (" << d.centroid_px.x << ", " << d.centroid_px.y << ")";
+    EXPECT_EQ(d.miss, Miss::kAmbiguous) << "frame " << k;
+    if (k >= 6 && k < 15) {
+      ASSERT_EQ(d.candidates.size(), 1u) << "frame " << k;
+      EXPECT_NE(refusal_message(d).find("another was in view beside it before"), std::string::npos)
+          << refusal_message(d);
+    }
+  }
+  Tracker gated(c.model);
+  const auto& f = c.frames.back();
+  const auto g = gate_at(f.wrist_px);
+  const auto d = gated.track(f.bgr, {0.0, &g});
+  ASSERT_TRUE(d.found);
+  EXPECT_LT(cv::norm(d.centroid_px - f.wrist_px), 4.0);
 }
 
 TEST(Lookalikes, a_glove_that_appears_later_is_named_and_never_taken_for_the_band) {

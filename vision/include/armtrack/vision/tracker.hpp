@@ -80,7 +80,8 @@ enum class Miss {
   kNotInView,       ///< nothing of the band's colour where the band can be
   kOnlyLookalikes,  ///< only look-alikes (or regions out of the band's reach) in view
   kOutsideGate,     ///< a candidate, but outside the fusion's gate
-  kAmbiguous,       ///< several candidates and nothing says which is the band: not guessing
+  kAmbiguous,       ///< several candidates (now or since the start) and nothing says which is the
+                    ///< band: not guessing
 };
 
 /// One frame's answer.
@@ -108,7 +109,8 @@ class Tracker {
 
   /// Tracks one 8-bit BGR frame (any size, but the same every call).
   BandDetection track(const cv::Mat& bgr, const FrameInput& input = {});
-  /// Forgets the window and the last fix (next frame searches the whole image); keeps the model.
+  /// Forgets the window, the last fix and any regions it refused to choose between (next frame
+  /// searches the whole image); keeps the model.
   void reset();
   /// The band is under these points (the user's colour samples) at t_s: the first search window.
   void start_at(const std::vector<cv::Point2d>& points_px, double t_s);
@@ -179,6 +181,9 @@ class Tracker {
   double anchor_t_s_ = 0.0;
   double last_t_s_ = 0.0;
   LookalikeTracks lookalikes_;
+  // Several regions of the band's colour were in view with no band history to choose by: a region
+  // alone in view later may be the look-alike (the band hidden), so only a gate or a fix decides.
+  bool undecided_ = false;
   std::uint64_t last_scan_frame_ = 0;  // frames_ at the last whole-frame search
   double ref_area_px_ = 0.0;
   int lost_streak_ = 0;
