@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 
@@ -15,21 +16,70 @@ namespace {
 
 using detail::format_error;
 
-// OpenCV writes parse errors as "... in function 'FILE(LINE): message'": the line (1 when there is
-// none) and the message.
+// OpenCV writes parse errors as "... in function 'NAME(LINE): message'": the line (1 when there is
+// none) and the message. In memory mode NAME is the text itself up to its first NUL (so a file can
+// put "(0): " there): the marker is the last "(LINE): " with LINE > 0.
 std::pair<std::size_t, std::string> parse_error(std::string_view what) {
+  std::pair<std::size_t, std::string> found{1, std::string(what.substr(0, what.find('\n')))};
   for (std::size_t open = what.find('('); open != std::string_view::npos; open = what.find('(', open + 1)) {
     std::size_t i = open + 1;
     std::size_t line = 0;
-    while (i < what.size() && std::isdigit(static_cast<unsigned char>(what[i])))
+    while (i < what.size() && i < open + 10 && std::isdigit(static_cast<unsigned char>(what[i])))
       line = line * 10 + static_cast<std::size_t>(what[i++] - '0');
-    if (i > open + 1 && what.substr(i, 3) == "): ") {
+    if (line > 0 && what.substr(i, 3) == "): ") {
       std::string_view msg = what.substr(i + 3);
-      msg = msg.substr(0, msg.find_first_of("'\n"));
-      return {line, std::string(msg)};
+      while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.remove_suffix(1);
+      if (!msg.empty() && msg.back() == '\'') msg.remove_suffix(1);
+      found = {line, std::string(msg)};
     }
   }
-  return {1, std::string(what.substr(0, what.find('\n')))};
+  return found;
+}
+
+bool blank_or_comment(std::string_view l) {
+  const std::size_t i = l.find_first_not_of(" \t\r");
+  return i == std::string_view::npos || l[i] == '#';
+}
+
+// Both files are one map of "key: value" lines, optionally after "%YAML:1.0" and "---" lines (what
+// write_*_yaml writes). OpenCV 4.6's parser loops for ever on some texts of other shapes: a second
+// document that does not start with "---" (after "...", or after a first document begun on the
+// "---" line and ended by a less indented line). So the shape is checked on the raw text first, and
+// a refusal names the line. Returns normally when the text has that shape.
+void check_one_document(const std::filesystem::path& file, std::string_view text) {
+  const std::string_view expected = "one YAML map of 'key: value' lines (after '%YAML:1.0' and '---')";
+  if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos)
+    throw format_error(file,
+                       static_cast<std::size_t>(
+                           std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n')) +
+                           1,
+                       1, "a text file", "a NUL byte");
+  enum class State { kHead, kDashes, kBody, kEnded } state = State::kHead;
+  std::size_t line = 0;
+  for (std::size_t pos = 0; pos <= text.size(); ++line) {
+    const std::size_t nl = std::min(text.find('\n', pos), text.size());
+    const std::string_view l = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (blank_or_comment(l)) continue;
+    const auto refuse = [&](std::string_view got) { throw format_error(file, line + 1, 1, expected, got); };
+    const bool dashes = l.substr(0, 3) == "---", dots = l.substr(0, 3) == "...";
+    if (state == State::kBody && (dashes || dots)) {
+      if (dashes) refuse("a second document ('---')");
+      state = State::kEnded;
+    } else if (state == State::kEnded) {
+      refuse("more text after the document's end ('...')");
+    } else if (state != State::kBody && l[0] == '%') {
+      if (state == State::kDashes) refuse("a directive after '---'");
+    } else if (state != State::kBody && dashes) {
+      if (state == State::kDashes) refuse("a second '---'");
+      if (!blank_or_comment(l.substr(3))) refuse("text after '---' on its line");
+      state = State::kDashes;
+    } else if (state != State::kBody) {
+      if (!std::isalnum(static_cast<unsigned char>(l[0])) && l[0] != '_')
+        refuse("a line that does not start with a key at column 1");
+      state = State::kBody;
+    }
+  }
 }
 
 /// The raw text and the parsed storage of one YAML file, for reading values with located errors.
@@ -37,6 +87,7 @@ class YamlFile {
  public:
   explicit YamlFile(std::filesystem::path file)
       : file_(std::move(file)), text_(detail::read_whole_file(file_)) {
+    check_one_document(file_, text_);
     try {
       fs_.open(text_, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     } catch (const cv::Exception& e) {

@@ -140,5 +140,27 @@ TEST(MalformedFiles, unparsable_yaml_is_an_error_not_a_crash) {
   }
 }
 
+// OpenCV 4.6 loops for ever on these (found by the fuzz targets): one document only, checked first.
+TEST(MalformedFiles, second_yaml_document_is_refused_naming_its_line) {
+  TempDir dir;
+  const auto after_end = dir.write("subject.yaml", kSubjectHead + "...\n- x\n");
+  expect_format_error([&] { read_subject_yaml(after_end); }, after_end, 6, 1, "after the document's end");
+  const auto on_dashes = dir.write("camera.yaml", "%YAML:1.0\n---image_width: 640\n- x\n");
+  expect_format_error([&] { read_camera_yaml(on_dashes); }, on_dashes, 2, 1, "after '---'");
+  const auto again = dir.write("subject.yaml", kSubjectHead + "---\nside: left\n");
+  expect_format_error([&] { read_subject_yaml(again); }, again, 5, 1, "second document");
+  const auto nul = dir.write("subject.yaml", kSubjectHead + std::string("side: l\0eft\n", 13));
+  expect_format_error([&] { read_subject_yaml(nul); }, nul, 5, 1, "NUL");
+}
+
+// In memory mode OpenCV puts the text itself in its message, where "(0): " may stand.
+TEST(MalformedFiles, opencv_error_keeps_its_own_line_not_one_from_the_text) {
+  TempDir dir;
+  const auto p = dir.write("camera.yaml", std::string("%YAML:1((((00): 66666\0 .ols", 28));
+  expect_format_error([&] { read_camera_yaml(p); }, p, 1, 1, "NUL");
+  const auto q = dir.write("camera.yaml", "%YAML:2((((00): 0\n");
+  expect_format_error([&] { read_camera_yaml(q); }, q, 1, 1, "Unsupported YAML version");
+}
+
 }  // namespace
 }  // namespace armtrack::io

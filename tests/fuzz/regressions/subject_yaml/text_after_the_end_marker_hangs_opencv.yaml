@@ -1,0 +1,5 @@
+%YAML:1.0
+---
+upper_arm_length: 0.3
+...
+- x
