@@ -36,6 +36,11 @@ void Entity::set_listener(const dds_listener_t* listener) const {
   check(dds_set_listener(handle_, listener), "dds_set_listener");
 }
 
+Domain::Domain(dds_domainid_t id, const std::string& config_xml)
+    : Entity(check(dds_create_domain(id, config_xml.c_str()), "dds_create_domain",
+                   "domain " + std::to_string(id))),
+      id_(id) {}
+
 Participant::Participant(dds_domainid_t domain, const Qos* qos)
     : Entity(check(dds_create_participant(domain, qos ? qos->get() : nullptr, nullptr),
                    "dds_create_participant")) {}

@@ -1,5 +1,7 @@
 #include <armtrack/qos/profiles.hpp>
 
+#include "set_qos.hpp"
+
 #include <stdexcept>
 
 namespace armtrack::qos {
@@ -36,13 +38,20 @@ const Profile kProfiles[] = {
      1.0, false, 1, seconds(3), seconds(5), false, 1024, milliseconds(0)},
 };
 
+}  // namespace
+
+namespace detail {
+
 void set_common(dds_qos_t* q, const Profile& p) {
   if (p.reliable)
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, p.max_blocking.count());
   else
     dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_durability(q, p.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, p.history_depth);
+  if (p.keep_all)
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  else
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, p.history_depth);
   // Bounded resources: every stream has a fixed worst case, whatever the load.
   dds_qset_resource_limits(q, p.max_instances * p.history_depth, p.max_instances, p.history_depth);
   // Destination order stays BY_RECEPTION (the default): a reader requesting BY_SOURCE_TIMESTAMP
@@ -56,7 +65,10 @@ void set_endpoint(dds_qos_t* q, const Profile& p) {
                       p.liveliness_lease.count() > 0 ? p.liveliness_lease.count() : DDS_INFINITY);
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::set_common;
+using detail::set_endpoint;
 
 const Profile& profile(Stream stream) { return kProfiles[static_cast<int>(stream)]; }
 

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "migrations.hpp"
 #include "schema.hpp"
 #include "sqlite_util.hpp"
 
@@ -87,7 +88,8 @@ Database::Database(const fs::path& file, const OpenOptions& options) : path_(fil
     sqlite3_busy_timeout(db_, options.busy_timeout_ms);
     if (exists && !empty) check_existing(options);
     if (!options.read_only) prepare_schema(options);
-    if (!options.read_only && (options.caller_holds_recorder_lock || !RecorderLock::held_by_other(file)))
+    if (!options.read_only && options.recover_open_sessions &&
+        (options.caller_holds_recorder_lock || !RecorderLock::held_by_other(file)))
       recover_open_sessions();
   } catch (...) {
     sqlite3_close_v2(db_);
@@ -164,9 +166,13 @@ void Database::prepare_schema(const OpenOptions& options) {
   // checkpoints (the only fsyncs with synchronous=NORMAL) come every ~16 MiB of WAL, not every 4 MiB.
   detail::exec(db_, "PRAGMA cache_size=-65536");
   detail::exec(db_, "PRAGMA wal_autocheckpoint=4000");
-  if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) return;
+  if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) {
+    detail::migrate(db_, detail::query_int(db_, "PRAGMA user_version"));
+    return;
+  }
   detail::Transaction tx(db_);
   detail::exec(db_, detail::kSchemaSql);
+  detail::exec(db_, detail::kLinkSchemaSql);
   detail::exec(db_, ("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str());
   detail::exec(db_, ("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   tx.commit();

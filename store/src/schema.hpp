@@ -63,6 +63,37 @@ CREATE TABLE node_health (
 CREATE INDEX node_health_by_session ON node_health (session, t_ns);
 )sql";
 
+// Schema 2: the home-to-hospital link's bookkeeping (store/replication.hpp). The link copies rows
+// unchanged; these tables say how far each copy has got. A home cursor is the rowid of a row in the
+// home's table (rows are appended, so "every row after cursor c" is what is left to send).
+inline constexpr const char* kLinkSchemaSql = R"sql(
+CREATE TABLE link_inbound (
+  session INTEGER NOT NULL,                -- sessions.id in this (the hospital's) store
+  stream TEXT NOT NULL,                    -- 'imu', 'detection', 'health', 'arm:<track name>'
+  home_cursor INTEGER NOT NULL DEFAULT 0,  -- every row of the home's up to this cursor is stored here
+  rows INTEGER NOT NULL DEFAULT 0,         -- rows of the stream stored here
+  home_rows INTEGER NOT NULL DEFAULT -1,   -- rows at the home, as of its latest manifest (-1: unknown)
+  home_last INTEGER NOT NULL DEFAULT 0,    -- the home's last cursor, as of its latest manifest
+  home_checksum INTEGER NOT NULL DEFAULT 0,  -- the home's checksum of the stream (final manifests)
+  PRIMARY KEY (session, stream)
+);
+CREATE TABLE link_sessions (
+  session INTEGER PRIMARY KEY,             -- a session copied from a home into this store
+  state TEXT NOT NULL CHECK (state IN ('catching-up', 'complete')),
+  home_final INTEGER NOT NULL DEFAULT 0,   -- the session ended at the home: its totals are final
+  t_update_ns INTEGER NOT NULL DEFAULT 0,  -- last batch or manifest applied
+  t_complete_ns INTEGER NOT NULL DEFAULT 0 -- when the copy was checked identical to the home's
+);
+CREATE TABLE link_outbound (
+  session INTEGER NOT NULL,                -- sessions.id in this (the home's) store
+  stream TEXT NOT NULL,
+  rows INTEGER NOT NULL,                   -- rows the hospital confirmed, checksum identical
+  last INTEGER NOT NULL,                   -- last cursor confirmed
+  t_confirmed_ns INTEGER NOT NULL,
+  PRIMARY KEY (session, stream)
+);
+)sql";
+
 inline constexpr const char* kInsertImu =
     "INSERT INTO imu_samples VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
 inline constexpr const char* kInsertDetection = "INSERT INTO detections VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)";

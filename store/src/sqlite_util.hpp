@@ -34,6 +34,8 @@ class Statement {
   double f64(int col) const { return sqlite3_column_double(stmt_, col); }
   std::string text(int col) const;
   bool is_null(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
+  /// The prepared statement, for generic column access (replication).
+  sqlite3_stmt* get() const { return stmt_; }
 
  private:
   sqlite3* db_;

@@ -80,6 +80,18 @@ class Qos {
   dds_qos_t* qos_;
 };
 
+/// A domain created with its own configuration (Cyclone XML), beside the one CYCLONEDDS_URI gives:
+/// e.g. the home-to-hospital link's TCP + DDS Security domain in the same process as the local bus.
+/// Deleting it deletes every entity in it. Throws Error when Cyclone refuses the configuration.
+class Domain : public Entity {
+ public:
+  Domain(dds_domainid_t id, const std::string& config_xml);
+  dds_domainid_t id() const noexcept { return id_; }
+
+ private:
+  dds_domainid_t id_;
+};
+
 /// The domain participant. Domain DDS_DOMAIN_DEFAULT takes CYCLONEDDS_URI's domain.
 class Participant : public Entity {
  public:

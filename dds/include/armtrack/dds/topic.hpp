@@ -42,6 +42,13 @@ class Writer : public Entity {
     check(dds_write_ts(handle_, &sample, source_timestamp), "dds_write_ts", topic_);
     flush();
   }
+  /// Publishes like write() but returns Cyclone's code instead of throwing (DDS_RETCODE_TIMEOUT when
+  /// a reliable writer's history stayed full for the QoS's max blocking time).
+  dds_return_t try_write(const T& sample, dds_time_t source_timestamp) const {
+    const dds_return_t rc = dds_write_ts(handle_, &sample, source_timestamp);
+    if (rc >= 0) flush();
+    return rc;
+  }
   /// Sends what Cyclone has queued for this writer. Without it, Cyclone packs samples and sends them
   /// from another thread: a thread hand-over that costs ~100 us on a loaded 2-core machine (measured
   /// with bench/dds; ddsperf flushes after every write too).
@@ -97,6 +104,27 @@ class Reader : public Entity {
     const dds_return_t n = check(
         dds_take(handle_, ptrs_.data(), infos_.data(), max, static_cast<uint32_t>(max)), "dds_take", topic_);
     for (dds_return_t i = 0; i < n; ++i) out.push_back({buffer_[i], infos_[i]});
+    return static_cast<size_t>(n);
+  }
+
+  /// Takes up to `max` samples on loan (Cyclone's memory: no copy, and types with sequences need no
+  /// buffers of ours), calls fn(const T&, const dds_sample_info_t&) for each, then returns the loan.
+  /// The sample is valid only during the call. Returns how many were taken.
+  template <class Fn>
+  size_t take_each(Fn&& fn, size_t max = 16) {
+    std::vector<void*> ptrs(max, nullptr);
+    std::vector<dds_sample_info_t> infos(max);
+    const dds_return_t n = check(
+        dds_take(handle_, ptrs.data(), infos.data(), max, static_cast<uint32_t>(max)), "dds_take", topic_);
+    struct Loan {  // returned even when fn throws
+      dds_entity_t reader;
+      std::vector<void*>& ptrs;
+      dds_return_t n;
+      ~Loan() {
+        if (n > 0) (void)dds_return_loan(reader, ptrs.data(), n);
+      }
+    } loan{handle_, ptrs, n};
+    for (dds_return_t i = 0; i < n; ++i) fn(*static_cast<const T*>(ptrs[i]), infos[i]);
     return static_cast<size_t>(n);
   }
 

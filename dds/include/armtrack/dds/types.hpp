@@ -20,6 +20,8 @@ ARMTRACK_DDS_TYPE(Detection)
 ARMTRACK_DDS_TYPE(ArmState)
 ARMTRACK_DDS_TYPE(SessionInfo)
 ARMTRACK_DDS_TYPE(NodeHealth)
+ARMTRACK_DDS_TYPE(LinkBatch)
+ARMTRACK_DDS_TYPE(LinkAck)
 #undef ARMTRACK_DDS_TYPE
 
 }  // namespace armtrack::dds

@@ -30,6 +30,7 @@ struct Profile {
   bool transient_local;                   ///< TRANSIENT_LOCAL durability (late joiners get the last sample)
   int max_instances;                      ///< resource limit: instances per reader/writer
   std::chrono::nanoseconds max_blocking;  ///< reliable writer's max blocking time when history is full
+  bool keep_all = false;                  ///< KEEP_ALL history (history_depth then bounds each instance)
 };
 
 /// The profile of a stream.

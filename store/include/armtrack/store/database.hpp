@@ -27,8 +27,9 @@ class StoreError : public std::runtime_error {
 
 /// SQLite application_id of an armtrack store ('ARMT').
 constexpr std::int32_t kApplicationId = 0x41524D54;
-/// Schema version (PRAGMA user_version) this build writes and reads.
-constexpr std::int32_t kSchemaVersion = 1;
+/// Schema version (PRAGMA user_version) this build writes and reads. An older file is migrated when
+/// opened for writing (store/src/migrations.cpp, one step per version).
+constexpr std::int32_t kSchemaVersion = 2;
 
 /// The per-user default database: $XDG_DATA_HOME/armtrack/sessions.db, else
 /// ~/.local/share/armtrack/sessions.db. Does not create anything.
@@ -43,6 +44,8 @@ struct OpenOptions {
   bool synchronous_full = false;                  ///< fsync every commit (power-loss safe) vs. WAL NORMAL
   int busy_timeout_ms = 5000;                     ///< wait this long for another connection's lock
   bool caller_holds_recorder_lock = false;        ///< recover open sessions even though FILE.lock is held
+  bool recover_open_sessions = true;  ///< mark sessions left open as interrupted (false: another store
+                                      ///< owns their state, as a home owns the hospital's copy)
 
   /// Looking at a store a recorder may be writing right now: the file must exist, nothing is
   /// written, no integrity check (it would read the whole file on every look).
