@@ -29,8 +29,7 @@ LogSink::~LogSink() {
 
 void LogSink::deliver(void* self, const dds_log_data_t* data) {
   if (data == nullptr || data->message == nullptr) return;
-  std::string_view text(data->message, data->size);
-  if (data->hdrsize <= text.size()) text.remove_prefix(data->hdrsize);
+  std::string_view text(data->message, data->size);  // Cyclone's header (time, thread) is before it
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.remove_suffix(1);
   static_cast<LogSink*>(self)->fn_(LogLine{data->priority, data->domid, text});
 }

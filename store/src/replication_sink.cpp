@@ -254,6 +254,13 @@ ReplicationSink::BatchResult ReplicationSink::Impl::apply_one(const Incoming& in
                   std::to_string(in.batch.after) + " but only " + std::to_string(r.mark.cursor) +
                   " is here (a batch before it was lost)");
   if (in.batch.last <= r.mark.cursor) return r;  // all of it is here already
+  if (in.batch.rows == 0 && in.batch.bytes.empty()) {
+    // The home has nothing more up to `last` (rows it no longer has): the mark moves on; the final
+    // manifest's checksums say whether the copy is right.
+    r.mark.cursor = in.batch.last;
+    set_mark(*key, r.mark);
+    return r;
+  }
   RowSet rs;
   try {
     rs = detail::decode_rows(in.batch.bytes.data(), in.batch.bytes.size(), in.batch.after);

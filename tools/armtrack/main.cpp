@@ -38,6 +38,10 @@ constexpr Command kCommands[] = {
     {"vision-node", "node: camera or video -> wrist-band tracker -> Detection"},
     {"fusion-node", "node: ImuSample + Detection + SessionInfo -> ArmState"},
     {"recorder", "node: records every armtrack topic of a partition into the session store"},
+    {"home", "a patient's home: its nodes, recorder and the link sending every session to the hospital"},
+    {"hospital", "the hospital's end of the link: every enrolled home's sessions, live streams, link state"},
+    {"pki", "the hospital's PKI for the link: init, enroll a home, revoke, list"},
+    {"home-link", "node: the home's end of the link (started by armtrack home)"},
 };
 
 std::filesystem::path self_dir() {

@@ -11,7 +11,7 @@ namespace armtrack::dds {
 
 /// One line Cyclone logged: its category (DDS_LC_ERROR, DDS_LC_WARNING, DDS_LC_INFO, or a trace
 /// category such as DDS_LC_DISCOVERY), the domain id (UINT32_MAX when global) and the text without its
-/// header (time, thread) and without the trailing newline.
+/// header (time, thread), without the trailing newline.
 struct LogLine {
   uint32_t category = 0;
   uint32_t domain = 0;

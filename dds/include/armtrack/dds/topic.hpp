@@ -57,6 +57,11 @@ class Writer : public Entity {
   void dispose(const T& key_sample) const {
     check(dds_writedispose(handle_, &key_sample), "dds_writedispose", topic_);
   }
+  /// Unregisters the instance of `key_sample` without disposing it: its deadline stops, readers see
+  /// no writer left for it (an ended session's stream).
+  void unregister(const T& key_sample) const {
+    check(dds_unregister_instance(handle_, &key_sample), "dds_unregister_instance", topic_);
+  }
   dds_publication_matched_status_t publication_matched() const {
     dds_publication_matched_status_t s{};
     check(dds_get_publication_matched_status(handle_, &s), "dds_get_publication_matched_status", topic_);
