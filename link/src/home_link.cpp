@@ -15,6 +15,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
+/// A live sample older than this is not sent (it waited out an outage in the queue).
+constexpr std::int64_t kLiveMaxAgeNs = 1'000'000'000;
+
 /// Marks a thread as inside a WAN write, for the watchdog.
 struct WriteWatch {
   std::atomic<std::int64_t>& started;
@@ -110,7 +113,7 @@ struct HomeLink::Wan {
 HomeLink::HomeLink(HomeLinkOptions o, Log log) : o_(std::move(o)), log_(std::move(log)) {
   const std::string partition = qos::patient_partition(o_.patient);
   local_ = std::make_unique<Local>(partition);
-  wan_ = std::make_unique<Wan>(o_, partition);
+  wan_ = std::make_unique<Wan>(o_, o_.wan_partition.empty() ? partition : o_.wan_partition);
   since_ns_ = dds::now_ns();
   arm_stats_.expected_rate_hz = qos::profile(qos::Stream::kArmState).nominal_rate_hz;
   arm_stats_.rate.reset(since_ns_);
@@ -128,8 +131,15 @@ void HomeLink::send_live() {
   while (!stop_) {
     auto item = live_.pop(50ms);
     if (!item) continue;
-    WriteWatch w(write_started_ns_[0]);
     const std::int64_t t = dds::now_ns();
+    // Live means live: what waited out an outage in the queue is stale (and in the store anyway).
+    const auto* arm = std::get_if<armtrack_msg_ArmState>(&*item);
+    const auto* health = std::get_if<armtrack_msg_NodeHealth>(&*item);
+    if ((arm && t - arm->t_meas_ns > kLiveMaxAgeNs) || (health && t - health->t_ns > 5 * kLiveMaxAgeNs)) {
+      ++live_stale_;
+      continue;
+    }
+    WriteWatch w(write_started_ns_[0]);
     try {
       if (const auto* a = std::get_if<armtrack_msg_ArmState>(&*item))
         wan_->arm.try_write(*a, t);
@@ -289,7 +299,7 @@ HomeLinkStatus HomeLink::status() const {
     s.forward = fwd_stats_;
   }
   s.live_sent = live_sent_;
-  s.live_dropped = live_.dropped();
+  s.live_dropped = live_.dropped() + live_stale_;
   s.recorder_running = store::RecorderLock::held_by_other(o_.db);
   return s;
 }

@@ -6,6 +6,7 @@
 #include <armtrack/qos/topics.hpp>
 
 #include <random>
+#include <stdexcept>
 
 namespace armtrack::link {
 
@@ -59,7 +60,7 @@ struct HospitalLink::Wan {
 
 /// One patient: its partition on the WAN and on the hospital's bus.
 struct HospitalLink::Channel {
-  std::string patient;
+  std::string patient, subject;
   dds::Publisher pub;
   dds::Subscriber sub;
   dds::Writer<armtrack_msg_LinkAck> ack;
@@ -80,10 +81,11 @@ struct HospitalLink::Channel {
   std::vector<dds::Sample<armtrack_msg_NodeHealth>> health_buf;
   std::vector<dds::Sample<armtrack_msg_SessionInfo>> info_buf;
 
-  Channel(const std::string& code, Wan& w, const LinkMonitor::Options& mo)
-      : patient(code),
-        pub(w.p, qos::partition_qos(qos::patient_partition(code))),
-        sub(w.p, qos::partition_qos(qos::patient_partition(code))),
+  Channel(const EnrolledHome& home, Wan& w, const LinkMonitor::Options& mo)
+      : patient(home.patient),
+        subject(home.subject),
+        pub(w.p, qos::partition_qos(home.wan_partition)),
+        sub(w.p, qos::partition_qos(home.wan_partition)),
         ack(pub, w.t_ack, qos::link_writer_qos(qos::LinkStream::kAck)),
         batch(sub, w.t_batch, qos::link_reader_qos(qos::LinkStream::kBatch)),
         arm(sub, w.t_arm, qos::link_reader_qos(qos::LinkStream::kArmState)),
@@ -93,11 +95,11 @@ struct HospitalLink::Channel {
         c_arm(arm),
         c_health(health),
         c_info(info),
-        lpub(w.local, qos::partition_qos(qos::patient_partition(code))),
+        lpub(w.local, qos::partition_qos(qos::patient_partition(home.patient))),
         l_arm(lpub, w.l_arm, qos::relayed_writer_qos(qos::Stream::kArmState)),
         l_health(qos::make_writer(lpub, w.l_health)),
         l_info(qos::make_writer(lpub, w.l_info)),
-        monitor(code, mo) {}
+        monitor(home.patient, mo) {}
 };
 
 HospitalLink::HospitalLink(HospitalLinkOptions o, Log log)
@@ -105,11 +107,16 @@ HospitalLink::HospitalLink(HospitalLinkOptions o, Log log)
   inbox_ = std::make_unique<Inbox>(o_.db, epoch_);
   wan_ = std::make_unique<Wan>(o_);
   dds_attach_t token = 0;
-  for (const auto& code : o_.patients) {
-    channels_.push_back(std::make_unique<Channel>(code, *wan_, o_.monitor));
+  for (const auto& home : o_.patients) {
+    channels_.push_back(std::make_unique<Channel>(home, *wan_, o_.monitor));
     Channel& c = *channels_.back();
     for (const dds::ReadCondition* cond : {&c.c_batch, &c.c_arm, &c.c_health, &c.c_info})
       wan_->ws.attach(*cond, ++token);
+  }
+  if (!o_.delay_log.empty()) {
+    delay_log_ = std::fopen(o_.delay_log.c_str(), "a");
+    if (delay_log_ == nullptr) throw std::runtime_error("cannot write the delay log " + o_.delay_log);
+    std::fprintf(delay_log_, "t_recv_ns,patient,t_meas_ns,delay_ms\n");
   }
   committer_ = std::thread([this] { commit_loop(); });
 }
@@ -117,6 +124,7 @@ HospitalLink::HospitalLink(HospitalLinkOptions o, Log log)
 HospitalLink::~HospitalLink() {
   stop_ = true;
   if (committer_.joinable()) committer_.join();
+  if (delay_log_) std::fclose(delay_log_);
 }
 
 void HospitalLink::commit_loop() {
@@ -145,8 +153,9 @@ void HospitalLink::commit_loop() {
 void HospitalLink::take(Channel& c, std::int64_t now) {
   auto refuse = [&](const char* what, const char* named) {
     if (c.refusals++ % 100 == 0)
-      log_(std::string("refused a ") + what + " on patient " + c.patient +
-           "'s partition that names patient " + named + " (" + std::to_string(c.refusals) + " so far)");
+      log_(std::string("refused a ") + what + " from the home of patient " + c.patient +
+           (c.subject.empty() ? "" : " (" + c.subject + ")") + " that names patient " + named +
+           ": a home may only send its own patient's data (" + std::to_string(c.refusals) + " so far)");
   };
   c.batch.take_each(
       [&](const armtrack_msg_LinkBatch& b, const dds_sample_info_t& info) {
@@ -173,6 +182,10 @@ void HospitalLink::take(Channel& c, std::int64_t now) {
     ++c.live_arm;
     c.monitor.on_live_arm(s.data.t_meas_ns, now);
     c.delay.add(now - s.data.t_meas_ns);
+    if (delay_log_)
+      std::fprintf(delay_log_, "%lld,%s,%lld,%.3f\n", static_cast<long long>(now), c.patient.c_str(),
+                   static_cast<long long>(s.data.t_meas_ns),
+                   static_cast<double>(now - s.data.t_meas_ns) * 1e-6);
     c.l_arm.try_write(s.data, s.info.source_timestamp);
   }
   c.health_buf.clear();

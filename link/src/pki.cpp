@@ -2,6 +2,7 @@
 #include <armtrack/qos/profiles.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <functional>
@@ -130,6 +131,13 @@ void write_bundle(const std::string& dir, const std::string& out, const Name& na
   smime_sign(permissions, out + "/permissions.p7s", perm_ca, perm_ca_key);
 }
 
+std::string random_link_id() {
+  const std::uint64_t v = random_serial();
+  char b[17];
+  std::snprintf(b, sizeof b, "%012llx", static_cast<unsigned long long>(v & 0xffffffffffffull));
+  return b;
+}
+
 std::string organisation_of(const std::string& dir) {
   const std::string s = subject_of(read_cert(ca_dir(dir) + "/identity_ca.pem"));
   const auto o = s.find("O=");
@@ -170,7 +178,7 @@ void init(const InitOptions& o) {
   const Name name{o.organisation, "hospital", "hospital"};
   write_bundle(o.dir, o.dir + "/hospital", name, o.days, [&](const std::string& subject) {
     return permissions_xml("hospital", subject, utc_text(-3600), utc_text(o.days * 86400), o.domain,
-                           hospital_topics(), home_topics(), "patient.*");
+                           hospital_topics(), home_topics(), "home.*");
   });
   fs::copy_file(ca_dir(o.dir) + "/crl.pem", o.dir + "/hospital/crl.pem",
                 fs::copy_options::overwrite_existing);
@@ -186,14 +194,19 @@ std::string enroll(const EnrollOptions& o) {
   if (fs::exists(out + "/revoked"))
     throw PkiError("home " + o.patient + " was revoked (" + out +
                    "/revoked); remove that file to enroll it again");
-  const Name name{organisation_of(o.dir), "home", "home-" + o.patient};
+  // A renewal keeps the home's link id, so that the hospital knows it as before.
+  std::string id = link_id_of(out);
+  if (id.empty()) id = random_link_id();
+  const Name name{organisation_of(o.dir), "home", "home-" + id};
   const std::string nb = o.not_before.empty() ? utc_text(-3600) : o.not_before;
   const std::string na = o.not_after.empty() ? utc_text(o.days * 86400) : o.not_after;
   const std::int64_t domain = read_domain(o.dir);
   write_bundle(o.dir, out, name, o.days, [&](const std::string& subject) {
-    return permissions_xml("home_" + o.patient, subject, nb, na, domain, home_topics(), hospital_topics(),
-                           qos::patient_partition(o.patient));
+    return permissions_xml("home_" + id, subject, nb, na, domain, home_topics(), hospital_topics(),
+                           wan_partition(id));
   });
+  write_text(out + "/link-id", id + "\n");
+  write_text(out + "/patient", o.patient + "\n");  // for the people installing it; never sent
   return out;
 }
 
@@ -214,6 +227,16 @@ void revoke(const std::string& dir, const std::string& patient) {
 
 std::string certificate_subject(const std::string& cert_pem) { return subject_of(read_cert(cert_pem)); }
 
+std::string link_id_of(const std::string& bundle_dir) {
+  std::error_code ec;
+  if (!fs::exists(bundle_dir + "/link-id", ec)) return {};
+  std::string id = read_text(bundle_dir + "/link-id");
+  while (!id.empty() && (id.back() == '\n' || id.back() == '\r' || id.back() == ' ')) id.pop_back();
+  return id;
+}
+
+std::string wan_partition(const std::string& link_id) { return "home." + link_id; }
+
 std::string permissions_not_after(const std::string& file) {
   const std::string t = read_text(file);
   const auto a = t.find("<not_after>"), b = t.find("</not_after>");
@@ -230,6 +253,7 @@ std::vector<Enrollment> list(const std::string& dir) {
     if (!fs::exists(e.path() / "cert.pem")) continue;
     Enrollment en;
     en.patient = e.path().filename().string();
+    en.link_id = link_id_of(e.path().string());
     en.subject = certificate_subject((e.path() / "cert.pem").string());
     en.permissions_until = permissions_not_after((e.path() / "permissions.xml").string());
     en.revoked = fs::exists(e.path() / "revoked");

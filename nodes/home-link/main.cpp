@@ -5,6 +5,7 @@
 #include <armtrack/dds/clock.hpp>
 #include <armtrack/link/home_link.hpp>
 #include <armtrack/link/link_health.hpp>
+#include <armtrack/link/pki.hpp>
 #include <armtrack/link/probe.hpp>
 #include <armtrack/link/security_notes.hpp>
 #include <armtrack/live/options.hpp>
@@ -93,6 +94,7 @@ int main(int argc, char** argv) {
       say("cannot start the link: " + p);
       return 2;
     }
+  if (o.wan.security) o.wan_partition = link::pki::wan_partition(link::pki::link_id_of(o.wan.bundle));
   if (!wait_for_hospital(o)) return 0;
   try {
     link::HomeLink home(o, say);

@@ -13,8 +13,10 @@
 #include <armtrack/link/security_notes.hpp>
 #include <armtrack/live/options.hpp>
 #include <armtrack/live/signals.hpp>
+#include <armtrack/qos/profiles.hpp>
 #include <armtrack/store/database.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -63,6 +65,7 @@ live::ParseStatus parse(int argc, char** argv, HospitalOptions& o) {
   opts.add("max-connections", o.guard.max_connections, "guard: open connections at most");
   opts.add("max-per-address", o.guard.max_per_address, "guard: connections from one address at most");
   opts.add("status-file", o.status_file, "write each patient's link state as JSON here every second");
+  opts.add("delay-log", o.link.delay_log, "write every live ArmState's delay to this CSV (analysis)");
   opts.add("duration", o.duration, "s to run; 0 = until Ctrl-C");
   opts.add("trace", o.link.wan.trace, "Cyclone trace categories on the WAN domain (debugging)");
   opts.add("trace-file", o.link.wan.trace_file, "file for that trace");
@@ -80,15 +83,26 @@ live::ParseStatus parse(int argc, char** argv, HospitalOptions& o) {
   return st;
 }
 
-std::vector<std::string> patients_of(const HospitalOptions& o) {
-  if (!o.patients.empty()) return live::split_list(o.patients);
-  return o.pki.empty() ? std::vector<std::string>{} : link::pki::enrolled_patients(o.pki);
+std::vector<link::EnrolledHome> patients_of(const HospitalOptions& o) {
+  std::vector<link::EnrolledHome> out;
+  const auto wanted = live::split_list(o.patients);
+  auto asked = [&](const std::string& p) {
+    return wanted.empty() || std::find(wanted.begin(), wanted.end(), p) != wanted.end();
+  };
+  if (o.pki.empty() || !o.link.wan.security) {
+    for (const auto& p : wanted) out.push_back({p, qos::patient_partition(p), ""});
+    return out;
+  }
+  for (const auto& e : link::pki::list(o.pki))
+    if (!e.revoked && asked(e.patient))
+      out.push_back({e.patient, link::pki::wan_partition(e.link_id), e.subject});
+  return out;
 }
 
 /// What in the PKI folder makes the link start over when it changes: the enrolled homes, the CRL.
 std::string pki_state(const HospitalOptions& o) {
   std::string s;
-  for (const auto& p : patients_of(o)) s += p + ",";
+  for (const auto& p : patients_of(o)) s += p.patient + ",";
   std::error_code ec;
   if (!o.pki.empty())
     s += std::to_string(fs::last_write_time(o.pki + "/hospital/crl.pem", ec).time_since_epoch().count());
@@ -129,7 +143,7 @@ int run(HospitalOptions& o) {
                  " can be reached from the network, past the guard"),
              1;
     std::string list;
-    for (const auto& p : o.link.patients) list += (list.empty() ? "" : ", ") + p;
+    for (const auto& p : o.link.patients) list += (list.empty() ? "" : ", ") + p.patient;
     say("serving " + std::to_string(o.link.patients.size()) + " patient(s) [" + list + "] on " +
         o.guard.listen_host + ":" + std::to_string(o.guard.port) +
         (o.use_guard ? " (guarded)" : " (NO guard)") + ", store " + o.link.db +

@@ -205,16 +205,16 @@ TEST(Replication, row_encoding_rejects_damaged_bytes) {
 namespace armtrack::store {
 namespace {
 
-TEST(Replication, a_schema_1_store_is_migrated_with_its_sessions_kept) {
+TEST(Replication, a_schema_2_store_is_migrated_with_its_sessions_kept) {
   testing::TempDir dir;
   const auto file = dir.path / "old.db";
   record_session(file, "S1", 20);
-  {  // make it what armtrack wrote before schema 2
+  {  // make it what armtrack wrote before schema 3 (the link's tables)
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
     ASSERT_EQ(sqlite3_exec(db,
                            "DROP TABLE link_inbound; DROP TABLE link_sessions; DROP TABLE link_outbound; "
-                           "PRAGMA user_version=1",
+                           "PRAGMA user_version=2",
                            nullptr, nullptr, nullptr),
               SQLITE_OK);
     sqlite3_close(db);

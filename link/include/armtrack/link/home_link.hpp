@@ -29,6 +29,7 @@ namespace armtrack::link {
 
 struct HomeLinkOptions {
   std::string patient;                      ///< the home's patient code
+  std::string wan_partition;                ///< its partition on the WAN (home.LINKID; "" = patient.CODE)
   std::string hospital_host = "127.0.0.1";  ///< the hospital's address (name or IP)
   std::int64_t hospital_port = 7400;        ///< its link port (the guard)
   std::string db;                           ///< the home's session store
@@ -96,7 +97,7 @@ class HomeLink {
   std::atomic<std::int64_t> write_started_ns_[2] = {0, 0};  // live sender, forwarder: 0 = not writing
   std::atomic<bool> online_{false};
   std::atomic<std::int64_t> since_ns_{0};
-  std::atomic<std::uint64_t> live_sent_{0};
+  std::atomic<std::uint64_t> live_sent_{0}, live_stale_{0};
   mutable std::mutex fwd_mutex_;
   ForwarderStats fwd_stats_;
   bool was_online_ = false;

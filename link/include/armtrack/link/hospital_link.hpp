@@ -12,6 +12,7 @@
 #include <armtrack/link/wan_config.hpp>
 
 #include <atomic>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -21,15 +22,23 @@
 
 namespace armtrack::link {
 
+/// A home the hospital serves.
+struct EnrolledHome {
+  std::string patient;        ///< its patient code (the partition patient.CODE on the hospital's bus)
+  std::string wan_partition;  ///< its partition on the WAN (home.LINKID; patient.CODE without a PKI)
+  std::string subject;        ///< its certificate's subject, for the log ("" without a PKI)
+};
+
 struct HospitalLinkOptions {
-  std::vector<std::string> patients;  ///< enrolled patient codes
-  std::string db;                     ///< the hospital's store
-  WanOptions wan;                     ///< domain, security bundle (the hospital's), lease
-  std::int64_t dds_port = 7401;       ///< Cyclone's own TCP listener, on 127.0.0.1 only
-  double commit_interval_s = 0.1;     ///< rows wait at most this long before their commit
-  double hello_period_s = 1.0;        ///< heartbeat to every home
-  double health_period_s = 1.0;       ///< the link's NodeHealth per patient
-  LinkMonitor::Options monitor;       ///< offline after, catching up beyond
+  std::vector<EnrolledHome> patients;  ///< enrolled homes
+  std::string db;                      ///< the hospital's store
+  WanOptions wan;                      ///< domain, security bundle (the hospital's), lease
+  std::int64_t dds_port = 7401;        ///< Cyclone's own TCP listener, on 127.0.0.1 only
+  double commit_interval_s = 0.1;      ///< rows wait at most this long before their commit
+  double hello_period_s = 1.0;         ///< heartbeat to every home
+  double health_period_s = 1.0;        ///< the link's NodeHealth per patient
+  LinkMonitor::Options monitor;        ///< offline after, catching up beyond
+  std::string delay_log;               ///< CSV of every live ArmState's delay ("" = none), for analysis
 };
 
 /// One patient, for the status file and the benchmark.
@@ -79,6 +88,7 @@ class HospitalLink {
   std::atomic<bool> stop_{false};
   std::int64_t next_hello_ = 0, next_health_ = 0;
   std::thread committer_;
+  std::FILE* delay_log_ = nullptr;
 };
 
 }  // namespace armtrack::link

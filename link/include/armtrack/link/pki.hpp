@@ -12,6 +12,10 @@
 //   governance.xml, governance.p7s
 //   hospital/     the hospital's bundle (wan_config.hpp's Bundle: certificates, key, signed documents)
 //   homes/CODE/   one bundle per enrolled home, to install at that home; `revoked` marks a revoked one
+//
+// Nothing that travels in clear names the patient: a DDS Security handshake sends the certificate and
+// the permissions document unencrypted, so a home is known on the WAN by a random link id (its
+// certificate's CN is home-ID, its partition home.ID); the hospital maps it to the patient code.
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -58,6 +62,7 @@ void revoke(const std::string& dir, const std::string& patient);
 
 struct Enrollment {
   std::string patient;
+  std::string link_id;            ///< the home's name on the WAN
   std::string subject;            ///< of its certificate
   std::string permissions_until;  ///< not_after of its permissions
   bool revoked = false;
@@ -67,6 +72,11 @@ struct Enrollment {
 std::vector<Enrollment> list(const std::string& dir);
 /// The patients the hospital serves: enrolled and not revoked.
 std::vector<std::string> enrolled_patients(const std::string& dir);
+
+/// The link id of a bundle (its file link-id); "" when it has none.
+std::string link_id_of(const std::string& bundle_dir);
+/// The WAN partition of a home: "home.LINKID".
+std::string wan_partition(const std::string& link_id);
 
 /// Subject name of a certificate in the form the permissions use (RFC 2253, "CN=..,OU=..,O=..").
 std::string certificate_subject(const std::string& cert_pem);

@@ -27,9 +27,11 @@ class StoreError : public std::runtime_error {
 
 /// SQLite application_id of an armtrack store ('ARMT').
 constexpr std::int32_t kApplicationId = 0x41524D54;
-/// Schema version (PRAGMA user_version) this build writes and reads. An older file is migrated when
-/// opened for writing (store/src/migrations.cpp, one step per version).
-constexpr std::int32_t kSchemaVersion = 2;
+/// Schema version (PRAGMA user_version) this build writes and reads. An older file opened for
+/// writing is migrated to it step by step (database.cpp); opened read-only it is read as it is.
+/// 2: arm_states has the elbow covariance (ce0..ce8). 3: the home-to-hospital link's bookkeeping
+/// (link_inbound, link_sessions, link_outbound).
+constexpr std::int32_t kSchemaVersion = 3;
 
 /// The per-user default database: $XDG_DATA_HOME/armtrack/sessions.db, else
 /// ~/.local/share/armtrack/sessions.db. Does not create anything.
@@ -114,6 +116,7 @@ class Database {
  private:
   void check_existing(const OpenOptions& options);
   void prepare_schema(const OpenOptions& options);
+  void migrate(std::int64_t from_version);
   void recover_open_sessions();
 
   std::filesystem::path path_;
