@@ -269,6 +269,12 @@ std::optional<std::string> HomeLink::watchdog(std::int64_t now) {
     log_(on ? std::string("online: the hospital's heartbeat is coming") : std::string(b));
   }
   was_online_ |= on;
+  if (!was_online_ && !said_unanswered_ && now - since_ns_ > 15'000'000'000) {
+    said_unanswered_ = true;
+    log_(
+        "the hospital's port answers but the hospital has not spoken to this home over DDS for 15 s: it "
+        "refused this home (certificate, permissions: see the hospital's log) or does not serve its patient");
+  }
   const auto limit = static_cast<std::int64_t>(o_.watchdog_s * 1e9);
   for (const auto& w : write_started_ns_) {
     const std::int64_t t = w.load();

@@ -167,6 +167,19 @@ void smime_sign(const std::string& text, const std::string& path, const Cert& ca
   if (!SMIME_write_PKCS7(out.get(), p7.get(), in.get(), flags)) fail("cannot write " + path);
 }
 
+std::uint32_t subject_hash_prefix(const Name& name) {
+  std::unique_ptr<X509_NAME, decltype(&X509_NAME_free)> n(X509_NAME_new(), X509_NAME_free);
+  set_name(n.get(), name);
+  unsigned char* der = nullptr;
+  const int len = i2d_X509_NAME(n.get(), &der);
+  if (len <= 0) fail("cannot encode the name " + name.common);
+  unsigned char h[32];
+  unsigned int hl = 0;
+  EVP_Digest(der, static_cast<std::size_t>(len), h, &hl, EVP_sha256(), nullptr);
+  OPENSSL_free(der);
+  return std::uint32_t{h[0]} << 24 | std::uint32_t{h[1]} << 16 | std::uint32_t{h[2]} << 8 | h[3];
+}
+
 std::string subject_of(const Cert& cert) {
   Bio b(BIO_new(BIO_s_mem()));
   X509_NAME_print_ex(b.get(), X509_get_subject_name(cert.get()), 0, XN_FLAG_RFC2253);

@@ -50,6 +50,9 @@ Cert read_cert(const std::string& path);
 /// `text` signed with the CA's key as S/MIME (multipart/signed, text/plain), written to `path`.
 void smime_sign(const std::string& text, const std::string& path, const Cert& ca, const Key& ca_key);
 
+/// The first bytes of SHA-256 over the DER of the subject `name` would have in a certificate: what DDS
+/// Security makes a participant's GUID prefix start with (Cyclone's authentication plugin).
+std::uint32_t subject_hash_prefix(const Name& name);
 std::string subject_of(const Cert& cert);
 std::uint64_t serial_of(const Cert& cert);
 /// A random 63-bit serial number.

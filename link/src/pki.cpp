@@ -175,7 +175,16 @@ void init(const InitOptions& o) {
   const std::string gov = governance_xml(o.domain);
   write_text(o.dir + "/governance.xml", gov);
   smime_sign(gov, o.dir + "/governance.p7s", perm_ca, perm_key);
-  const Name name{o.organisation, "hospital", "hospital"};
+  // Cyclone lets the participant with the lower GUID open the authentication handshake, and a secure
+  // participant's GUID starts with the hash of its certificate's subject. A hospital named so that
+  // its hash is near the top makes every home open it: the hospital is then always the side that
+  // checks the home's certificate, and says in its log which home it refused and why.
+  Name name{o.organisation, "hospital", "hospital"};
+  for (std::uint32_t nonce = 0; subject_hash_prefix(name) < 0xFFFF0000u; ++nonce) {
+    char b[32];
+    std::snprintf(b, sizeof b, "hospital-%x", nonce);
+    name.common = b;
+  }
   write_bundle(o.dir, o.dir + "/hospital", name, o.days, [&](const std::string& subject) {
     return permissions_xml("hospital", subject, utc_text(-3600), utc_text(o.days * 86400), o.domain,
                            hospital_topics(), home_topics(), "home.*");

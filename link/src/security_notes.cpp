@@ -2,7 +2,9 @@
 #include <armtrack/link/security_notes.hpp>
 #include <armtrack/link/wan_config.hpp>
 
+#include <chrono>
 #include <regex>
+#include <vector>
 
 namespace armtrack::link {
 
@@ -40,9 +42,28 @@ const std::vector<Rule>& rules() {
   return r;
 }
 
+// "/O=armtrack/OU=home/CN=home-1f" (OpenSSL's one-line form) -> "CN=home-1f,OU=home,O=armtrack".
+std::string rfc2253(const std::string& slashed) {
+  if (slashed.empty() || slashed[0] != '/') return slashed;  // already "CN=..,O=.."
+  std::vector<std::string> parts;
+  std::size_t at = 1;
+  while (at < slashed.size()) {
+    const std::size_t next = slashed.find('/', at);
+    parts.push_back(slashed.substr(at, next == std::string::npos ? std::string::npos : next - at));
+    if (next == std::string::npos) break;
+    at = next + 1;
+  }
+  std::string out;
+  for (auto it = parts.rbegin(); it != parts.rend(); ++it) out += (out.empty() ? "" : ",") + *it;
+  return out;
+}
+
 std::string subject_in(const std::string& line, const std::map<std::string, std::string>& subjects) {
-  static const std::regex cn("(CN=[^ ,)\"]+(,[A-Z]+=[^ ,)\"]+)*)");
+  // Cyclone's authentication names the certificate it refused: "...; subject: /O=../CN=..(code: N)".
+  static const std::regex slashed("subject: (/[^(]+)");
+  static const std::regex cn("(CN=[^ ,)(\"]+(,[A-Z]+=[^ ,)(\"]+)*)");
   std::smatch m;
+  if (std::regex_search(line, m, slashed)) return rfc2253(m[1]);
   if (std::regex_search(line, m, cn)) return m[1];
   for (const auto& [guid, subject] : subjects)
     if (line.find(guid) != std::string::npos) return subject;
@@ -89,9 +110,24 @@ void SecurityNotes::on_line(const dds::LogLine& l) {
     if (recent_.size() > 20) recent_.pop_front();
     if (!words.empty()) ++refusals_;
   }
-  if (!words.empty())
-    say_(words + " [Cyclone: " + line + "]");
-  else if (l.category & (DDS_LC_ERROR | DDS_LC_WARNING | DDS_LC_FATAL))
+  if (!words.empty()) {
+    // The same refusal comes again at every retry of the handshake: said once a minute, with a count.
+    const auto now = std::chrono::steady_clock::now();
+    std::size_t again = 0;
+    {
+      std::lock_guard lk(mutex_);
+      auto& [last, count] = said_[words];
+      if (last != std::chrono::steady_clock::time_point{} && now - last < std::chrono::minutes(1)) {
+        ++count;
+        return;
+      }
+      again = count;
+      last = now;
+      count = 0;
+    }
+    say_(words + (again ? " (" + std::to_string(again) + " more times since it was last said)" : "") +
+         " [Cyclone: " + line + "]");
+  } else if (l.category & (DDS_LC_ERROR | DDS_LC_WARNING | DDS_LC_FATAL))
     say_("dds: " + line);
 }
 

@@ -40,9 +40,13 @@ std::string security_xml(const WanOptions& o) {
   return "<Security><Authentication><IdentityCA>" + file_uri(b.identity_ca()) +
          "</IdentityCA><IdentityCertificate>" + file_uri(b.certificate()) +
          "</IdentityCertificate><PrivateKey>" + file_uri(b.private_key()) + "</PrivateKey>" + crl +
-         "</Authentication><AccessControl><PermissionsCA>" + file_uri(b.permissions_ca()) +
-         "</PermissionsCA><Governance>" + file_uri(b.governance()) + "</Governance><Permissions>" +
-         file_uri(b.permissions()) + "</Permissions></AccessControl><Cryptographic/></Security>";
+         // The identity token then names the certificate and its CA (pseudonymous: home-LINKID), so that
+         // the hospital can say which home failed to authenticate, whichever side checked.
+         "<IncludeOptionalFields>true</IncludeOptionalFields></"
+         "Authentication><AccessControl><PermissionsCA>" +
+         file_uri(b.permissions_ca()) + "</PermissionsCA><Governance>" + file_uri(b.governance()) +
+         "</Governance><Permissions>" + file_uri(b.permissions()) +
+         "</Permissions></AccessControl><Cryptographic/></Security>";
 }
 
 std::string general_xml(const WanOptions& o) {

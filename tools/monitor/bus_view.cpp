@@ -105,6 +105,15 @@ std::string BusView::table(int64_t now_ns) const {
                   static_cast<unsigned long long>(t.lost), static_cast<unsigned long long>(t.rejected));
     o << line;
   }
+  bool links = false;  // the home-to-hospital link's state per patient (NodeHealth of node "link")
+  for (const auto& [k, h] : health_) {
+    if (std::string(h.topic) != "armtrack/link") continue;
+    if (!links) o << "\nLINK         PATIENT    NODE        ALIVE OUTSTANDING STATUS\n";
+    links = true;
+    std::snprintf(line, sizeof line, "%-12s %-10s %-11s %-5s %11llu %s\n", "", h.patient_id, h.node,
+                  h.alive ? "yes" : "no", static_cast<unsigned long long>(h.link_outstanding), h.status);
+    o << line;
+  }
   if (!health_.empty()) {
     o << "\nNODE HEALTH  TOPIC                PATIENT    R/W    RATE   EXP  SAMPLES  REJ  LOST  DLMISS ALARM "
          "STATUS\n";
@@ -160,6 +169,7 @@ std::string BusView::json(int64_t now_ns) const {
                       {"latency_p50_us", h.latency_p50_us},
                       {"latency_p99_us", h.latency_p99_us},
                       {"alarms", h.alarms},
+                      {"link_outstanding", h.link_outstanding},
                       {"status", std::string(h.status)}});
   const Json o = {{"t_ns", now_ns}, {"writers", writers}, {"topics", topics}, {"health", health}};
   // A status string from the bus is not trusted to be UTF-8: bad bytes are replaced, never thrown on.

@@ -9,6 +9,7 @@
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/live/options.hpp>
 #include <armtrack/live/signals.hpp>
+#include <armtrack/qos/link_profiles.hpp>
 #include <armtrack/qos/topics.hpp>
 
 #include <unistd.h>
@@ -29,7 +30,8 @@ struct MonitorOptions {
   double interval = 1.0;                               // s between reports
   bool json = false;                                   // JSON lines instead of the table
   bool fail_on_alarm = false;
-  bool qos = false;  // print the QoS profiles and exit
+  bool qos = false;           // print the QoS profiles and exit
+  std::string site = "home";  // home | hospital: at the hospital the link relays ArmState at 25 Hz
 };
 
 monitor::WriterKey key_of(const armtrack_msg_ImuSample& s, uint64_t pub) {
@@ -55,11 +57,18 @@ struct Channel {
   dds::Reader<T> reader;
   dds::ReadCondition cond;
   std::vector<dds::Sample<T>> buf;
-  Channel(const dds::Participant& p, const dds::Subscriber& s)
-      : topic(qos::make_topic<T>(p)), reader(qos::make_reader(s, topic)), cond(reader) {}
+  const qos::Profile& profile;
+  // At the hospital, streams come as the link relays them (qos/link_profiles.hpp): a reader asking for
+  // the home's ArmState deadline would not match them.
+  Channel(const dds::Participant& p, const dds::Subscriber& s, bool relayed)
+      : topic(qos::make_topic<T>(p)),
+        reader(relayed ? dds::Reader<T>(s, topic, qos::relayed_reader_qos(qos::stream_of<T>()))
+                       : qos::make_reader(s, topic)),
+        cond(reader),
+        profile(relayed ? qos::relayed_profile(qos::stream_of<T>()) : qos::profile(qos::stream_of<T>())) {}
 
   void poll_status(monitor::TopicStatus& st) {
-    st.expected_rate_hz = qos::profile(qos::stream_of<T>()).nominal_rate_hz;
+    st.expected_rate_hz = profile.nominal_rate_hz;
     st.deadline_missed = reader.requested_deadline_missed().total_count;
     const auto lv = reader.liveliness_changed();
     st.alive_writers = lv.alive_count;
@@ -72,7 +81,7 @@ struct Channel {
 
 template <class T>
 void drain(Channel<T>& c, monitor::BusView& view) {
-  const double expected = qos::profile(qos::stream_of<T>()).nominal_rate_hz;
+  const double expected = c.profile.nominal_rate_hz;
   c.buf.clear();
   while (c.reader.take(c.buf) > 0) {
   }
@@ -94,15 +103,21 @@ void drain(Channel<T>& c, monitor::BusView& view) {
   }
 }
 
+void print_profile(const qos::Profile& p) {
+  std::printf("%-17s %-24s %6.1f Hz  %s  %s %3d  deadline %6.0f ms  lease %5.0f ms  %s\n  why: %s\n", p.name,
+              p.topic, p.nominal_rate_hz, p.reliable ? "reliable   " : "best-effort",
+              p.keep_all ? "keep-all" : "depth   ", p.history_depth,
+              std::chrono::duration<double, std::milli>(p.deadline).count(),
+              std::chrono::duration<double, std::milli>(p.liveliness_lease).count(),
+              p.transient_local ? "transient-local" : "volatile", p.why);
+}
+
 void print_qos() {
-  for (auto stream : qos::kAllStreams) {
-    const auto& p = qos::profile(stream);
-    std::printf("%-13s %-24s %6.1f Hz  %s  depth %3d  deadline %6.0f ms  lease %5.0f ms  %s\n  why: %s\n",
-                p.name, p.topic, p.nominal_rate_hz, p.reliable ? "reliable   " : "best-effort",
-                p.history_depth, std::chrono::duration<double, std::milli>(p.deadline).count(),
-                std::chrono::duration<double, std::milli>(p.liveliness_lease).count(),
-                p.transient_local ? "transient-local" : "volatile", p.why);
-  }
+  for (auto stream : qos::kAllStreams) print_profile(qos::profile(stream));
+  std::printf("\nThe home-to-hospital link's WAN domain:\n");
+  for (auto stream : qos::kAllLinkStreams) print_profile(qos::link_profile(stream));
+  std::printf("\nAt the hospital, relayed from the homes (armtrack monitor --site hospital):\n");
+  print_profile(qos::relayed_profile(qos::Stream::kArmState));
 }
 
 }  // namespace
@@ -118,23 +133,30 @@ int main(int argc, char** argv) {
   opts.add("json", o.json, "print one JSON object per report instead of the table");
   opts.add("fail-on-alarm", o.fail_on_alarm, "exit 1 when any alarm was raised during the run");
   opts.add("qos", o.qos, "print the QoS profiles of every stream and exit");
+  opts.add("site", o.site,
+           "home, or hospital: the streams as the link relays them there (ArmState at 25 Hz)");
   if (auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
   if (o.qos) {
     print_qos();
     return 0;
   }
+  if (o.site != "home" && o.site != "hospital") {
+    std::fprintf(stderr, "armtrack monitor: --site: expected home or hospital, got '%s'\n", o.site.c_str());
+    return 2;
+  }
+  const bool relayed = o.site == "hospital";
   if (!o.patient.empty()) o.partition = qos::patient_partition(o.patient);
   if (!o.json) opts.print_effective();
   live::install_stop_handler();
 
   dds::Participant p;
   dds::Subscriber sub(p, qos::partition_qos(o.partition));
-  Channel<armtrack_msg_ImuSample> imu(p, sub);
-  Channel<armtrack_msg_Detection> det(p, sub);
-  Channel<armtrack_msg_ArmState> arm(p, sub);
-  Channel<armtrack_msg_SessionInfo> ses(p, sub);
-  Channel<armtrack_msg_NodeHealth> health(p, sub);
+  Channel<armtrack_msg_ImuSample> imu(p, sub, relayed);
+  Channel<armtrack_msg_Detection> det(p, sub, relayed);
+  Channel<armtrack_msg_ArmState> arm(p, sub, relayed);
+  Channel<armtrack_msg_SessionInfo> ses(p, sub, relayed);
+  Channel<armtrack_msg_NodeHealth> health(p, sub, relayed);
   dds::WaitSet ws(p);
   ws.attach(imu.cond, 1);
   ws.attach(det.cond, 2);

@@ -5,12 +5,15 @@
 #include <armtrack/store/mcap.hpp>
 #include <armtrack/store/metrics.hpp>
 #include <armtrack/store/refusion.hpp>
+#include <armtrack/store/replication.hpp>
 #include <armtrack/store/report.hpp>
 #include <armtrack/store/session_writer.hpp>
 #include <armtrack/version.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include <cstdio>
 #include <ctime>
@@ -44,18 +47,41 @@ SessionRow find(const Database& db, const std::string& id) {
 
 }  // namespace
 
+// Where a session's copy stands, for a store that takes part in the home-to-hospital link: at the
+// hospital whether its copy is complete (checked identical) or still catching up, at a home whether
+// the hospital has it.
+std::string link_text(const std::map<SessionKey, LinkState>& states, SessionKey key, bool inbound_store) {
+  const auto it = states.find(key);
+  if (it == states.end()) return inbound_store ? "-" : "to send";
+  const LinkState& l = it->second;
+  if (!l.inbound) return "at the hospital";
+  if (l.complete) return "complete";
+  if (l.outstanding <= 0) return "catching up";
+  std::string t = "catching up (";
+  return t.append(std::to_string(l.outstanding)).append(" to come)");
+}
+
 int cmd_list(Database& db) {
   const auto sessions = db.list_sessions();
   const bool recording = RecorderLock::held_by_other(db.path());
-  std::printf("%-5s %-12s %-24s %-19s %9s  %-10s %-12s\n", "ID", "PATIENT", "SESSION", "START (UTC)",
-              "DURATION", "PATTERN", "STATUS");
+  const auto links = link_states(db);
+  const bool inbound =
+      std::any_of(links.begin(), links.end(), [](const auto& l) { return l.second.inbound; });
+  std::printf("%-5s %-12s %-24s %-19s %9s  %-10s %-12s%s\n", "ID", "PATIENT", "SESSION", "START (UTC)",
+              "DURATION", "PATTERN", "STATUS",
+              links.empty() ? ""
+              : inbound     ? " COPY FROM HOME"
+                            : " LINK");
   for (const auto& s : sessions) {
     std::string status = to_string(s.status);
     if (s.status == SessionStatus::kOpen && recording) status = "recording";
     if (s.meta.playback) status += " (playback)";
-    std::printf("%-5lld %-12s %-24s %-19s %8.1fs  %-10s %-12s\n", static_cast<long long>(s.key),
+    std::string link;
+    if (!links.empty()) link.append(" ").append(link_text(links, s.key, inbound));
+    std::printf("%-5lld %-12s %-24s %-19s %8.1fs  %-10s %-12s%s\n", static_cast<long long>(s.key),
                 s.meta.patient_id.c_str(), s.meta.session_id.c_str(), date_of(s.meta.t_start_ns).c_str(),
-                duration_s(s), s.meta.pattern.empty() ? "-" : s.meta.pattern.c_str(), status.c_str());
+                duration_s(s), s.meta.pattern.empty() ? "-" : s.meta.pattern.c_str(), status.c_str(),
+                link.c_str());
   }
   std::printf("%zu session(s) in %s\n", sessions.size(), db.path().c_str());
   return 0;

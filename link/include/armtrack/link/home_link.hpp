@@ -100,7 +100,7 @@ class HomeLink {
   std::atomic<std::uint64_t> live_sent_{0}, live_stale_{0};
   mutable std::mutex fwd_mutex_;
   ForwarderStats fwd_stats_;
-  bool was_online_ = false;
+  bool was_online_ = false, said_unanswered_ = false;
   std::int64_t last_arm_ns_ = 0, next_health_ns_ = 0;
   std::optional<armtrack_msg_ArmState> live_instance_;  // the ArmState instance being sent live
   std::int64_t live_instance_seen_ns_ = 0;              // when its last sample came (wall clock)

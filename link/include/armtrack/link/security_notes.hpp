@@ -5,6 +5,7 @@
 // other Cyclone warning is passed on as it is.
 #include <armtrack/dds/log.hpp>
 
+#include <chrono>
 #include <deque>
 #include <functional>
 #include <map>
@@ -41,6 +42,8 @@ class SecurityNotes {
   std::deque<std::string> recent_;               // the last Cyclone lines, for explain()
   std::map<std::string, std::string> subjects_;  // participant GUID prefix -> subject (from discovery)
   std::size_t refusals_ = 0;
+  std::map<std::string, std::pair<std::chrono::steady_clock::time_point, std::size_t>>
+      said_;  // words -> last, since
   std::unique_ptr<dds::LogSink> sink_;
 };
 
