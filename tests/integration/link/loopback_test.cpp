@@ -1,0 +1,145 @@
+// The link on one machine (loopback, no emulated WAN): armtrack home and armtrack hospital as a user
+// runs them, with DDS Security and the guard. Runs everywhere; the netns test adds NAT and the WAN.
+#include <signal.h>
+
+#include <fstream>
+#include <thread>
+
+#include "io/test_dir.hpp"
+#include "link_fixture.hpp"
+
+namespace armtrack::link::testing {
+namespace {
+using namespace std::chrono_literals;
+using io::testing::TempDir;
+
+struct Hospital {
+  std::string dir, pki, db, status, log, bus;
+  int port = free_port(), dds_port = free_port();
+  Process p;
+  explicit Hospital(const std::string& d)
+      : dir(d), pki(d + "/pki"), db(d + "/hospital.db"), status(d + "/status.json") {
+    bus = bus_config(d + "/hospital-bus.xml", 150 + static_cast<int>(::getpid() % 50));
+    log = d + "/hospital.log";
+  }
+  void start() {
+    p = testing::start("hospital",
+                       {bin("hospital"), "--pki", pki, "--db", db, "--port", std::to_string(port),
+                        "--dds-port", std::to_string(dds_port), "--status-file", status},
+                       log, {{"CYCLONEDDS_URI", bus}});
+  }
+};
+
+std::vector<std::string> home_link(const Hospital& h, const std::string& patient, const std::string& bundle,
+                                   const std::string& db) {
+  return {bin("home-link"),
+          "--patient",
+          patient,
+          "--pki",
+          bundle,
+          "--db",
+          db,
+          "--hospital",
+          "127.0.0.1",
+          "--hospital-port",
+          std::to_string(h.port),
+          "--wan-interface",
+          "lo"};
+}
+
+TEST(LinkLoopback, copies_a_live_session_identically_across_a_hospital_crash) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  Hospital h(d);
+  run(bin("pki") + " init --dir " + h.pki);
+  run(bin("pki") + " enroll --dir " + h.pki + " --patient P1");
+  h.start();
+  auto home = start("home",
+                    {bin("home"),
+                     "--patient",
+                     "P1",
+                     "--pki",
+                     h.pki + "/homes/P1",
+                     "--hospital",
+                     "127.0.0.1",
+                     "--hospital-port",
+                     std::to_string(h.port),
+                     "--wan-interface",
+                     "lo",
+                     "--db",
+                     d + "/home.db",
+                     "--logs",
+                     d + "/home-logs",
+                     "--simulate",
+                     "circle",
+                     "--sessions",
+                     "1",
+                     "--session-duration",
+                     "20",
+                     "--exit-when-sent",
+                     "--send-timeout",
+                     "120"},
+                    d + "/home.log");
+  // Live first: ArmState reaches the hospital's status while the session runs.
+  ASSERT_TRUE(wait_until([&] { return patient_status(h.status, "P1").value("live_arm", 0) > 50; }, 90s))
+      << read_file(h.log) << read_file(d + "/home.log");
+  // The hospital dies mid-session (no clean stop) and comes back: its store resumes from its disk.
+  h.p->signal(SIGKILL);
+  h.p->wait(10s);
+  std::this_thread::sleep_for(3s);
+  h.start();
+  ASSERT_EQ(home->wait(200s), 0) << read_file(d + "/home.log") << read_file(h.log);
+  expect_identical(d + "/home.db", h.db);
+  const std::string list = run(bin("sessions") + " list --db " + h.db);
+  EXPECT_NE(list.find("complete"), std::string::npos) << list;
+  EXPECT_NE(run(bin("sessions") + " list --db " + d + "/home.db").find("at the hospital"), std::string::npos);
+}
+
+TEST(LinkLoopback, refuses_other_cas_expired_permissions_other_partitions_and_other_patients_data) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  Hospital h(d);
+  run(bin("pki") + " init --dir " + h.pki);
+  for (const char* p : {"P1", "P2"}) run(bin("pki") + " enroll --dir " + h.pki + " --patient " + p);
+  run(bin("pki") + " enroll --dir " + h.pki +
+      " --patient P3 --not-before 2026-01-01T00:00:00 --not-after 2026-01-02T00:00:00");
+  run(bin("pki") + " init --dir " + d + "/rogue");  // a look-alike: the same names, other keys
+  run(bin("pki") + " enroll --dir " + d + "/rogue --patient P1");
+  // An enrolled home (P2) that claims P1's partition on the WAN.
+  run("cp -r " + h.pki + "/homes/P2 " + d + "/claims-P1 && cp " + h.pki + "/homes/P1/link-id " + d +
+      "/claims-P1/");
+  h.start();
+  ASSERT_TRUE(wait_until([&] { return !status(h.status).empty(); }, 30s)) << read_file(h.log);
+  std::vector<Process> homes;
+  homes.push_back(start("rogue", home_link(h, "P1", d + "/rogue/homes/P1", d + "/a.db"), d + "/rogue.log"));
+  homes.push_back(start("expired", home_link(h, "P3", h.pki + "/homes/P3", d + "/b.db"), d + "/expired.log"));
+  homes.push_back(start("claims", home_link(h, "P1", d + "/claims-P1", d + "/c.db"), d + "/claims.log"));
+  // P2's own partition, but data naming P1 (its live NodeHealth): the hospital refuses what it reads.
+  homes.push_back(start("names", home_link(h, "P1", h.pki + "/homes/P2", d + "/e.db"), d + "/names.log"));
+  const std::string rogue =
+      run("cat " + d + "/rogue/homes/P1/cert.pem | openssl x509 -noout -subject -nameopt RFC2253");
+  const std::string rogue_subject = rogue.substr(rogue.find("CN="), rogue.find('\n') - rogue.find("CN="));
+  EXPECT_TRUE(wait_until(
+      [&] {
+        const std::string log = read_file(h.log);
+        return log.find("refused participant " + rogue_subject) != std::string::npos &&
+               log.find("that names patient P1") != std::string::npos;
+      },
+      60s))
+      << read_file(h.log);
+  const std::string log = read_file(h.log);
+  EXPECT_NE(log.find("not signed by the identity CA"), std::string::npos) << log;
+  EXPECT_NE(log.find("a home may only send its own patient's data"), std::string::npos) << log;
+  EXPECT_TRUE(
+      wait_until([&] { return read_file(d + "/expired.log").find("expired") != std::string::npos; }, 20s))
+      << read_file(d + "/expired.log");
+  EXPECT_NE(read_file(d + "/expired.log").find("2026-01-02T00:00:00"), std::string::npos);
+  EXPECT_TRUE(
+      wait_until([&] { return read_file(d + "/claims.log").find("do not allow") != std::string::npos; }, 20s))
+      << read_file(d + "/claims.log");
+  // None of them got anything into the hospital's store.
+  EXPECT_EQ(run(bin("sessions") + " list --db " + h.db).find("P1 "), std::string::npos);
+}
+
+}  // namespace
+}  // namespace armtrack::link::testing
