@@ -58,6 +58,14 @@ bool PatientFusion::on_session(const armtrack_msg_SessionInfo& info) {
     tracker_.reset();
     return true;
   }
+  if (const std::string why = session_problem(info); !why.empty()) {
+    ++sessions_refused_;
+    last_refusal_ = "session " + id + " refused: " + why;
+    if ((sessions_refused_ & (sessions_refused_ - 1)) == 0)  // 1st, 2nd, 4th, ...: a flood stays readable
+      std::fprintf(stderr, "fusion: patient %s: %s (%llu so far)\n", patient_.c_str(), last_refusal_.c_str(),
+                   static_cast<unsigned long long>(sessions_refused_));
+    return false;
+  }
   if (session_ && id == session_->session_id) {
     // Same session, updated (e.g. playback paused/resumed): keep the tracker.
     session_ = info;
@@ -78,6 +86,7 @@ bool PatientFusion::on_session_gone(const std::string& session_id) {
 
 std::optional<armtrack_msg_ArmState> PatientFusion::on_imu(const armtrack_msg_ImuSample& s,
                                                            int64_t source_ts_ns, int64_t now_ns) {
+  note_clock(now_ns);
   last_imu_wall_ns_ = now_ns;
   ++imu_in_.samples;
   imu_in_.rate.tick();
@@ -89,7 +98,9 @@ std::optional<armtrack_msg_ArmState> PatientFusion::on_imu(const armtrack_msg_Im
   const int64_t sensor = options_.check_sensor_id ? static_cast<int64_t>(session_->imu_sensor_id) : -1;
   if (imu_gate_.check(s, now_s, sensor) != Reject::kNone) return std::nullopt;
   imu_in_.latency_us.add(static_cast<double>(now_s - s.t_meas_ns) * 1e-3);
-  const auto estimate = tracker_->feed_imu(to_est(s, TimeBase{session_->t_start_ns}));
+  // After a step back of the wall clock the stamps are earlier by the step: the estimator's time
+  // base moves back with them (t = t_meas - (t_start - steps)), so that its time keeps running.
+  const auto estimate = tracker_->feed_imu(to_est(s, TimeBase{session_->t_start_ns - clock_.total_ns()}));
   if (!estimate) return std::nullopt;
   armtrack_msg_ArmState out = to_msg(*estimate);
   set_text(out.patient_id, patient_);
@@ -113,7 +124,22 @@ std::optional<armtrack_msg_ArmState> PatientFusion::on_imu(const armtrack_msg_Im
   return out;
 }
 
+void PatientFusion::note_clock(int64_t now_ns) {
+  const int64_t back = clock_.step(now_ns);
+  if (back == 0) return;
+  imu_gate_.rebase(back);
+  det_gate_.rebase(back);
+  // Durations measured on the wall clock stay what they were.
+  for (int64_t* t : {&last_imu_wall_ns_, &last_det_wall_ns_, &last_fused_wall_ns_})
+    if (*t > 0) *t -= back;
+  std::fprintf(stderr,
+               "fusion: patient %s: the wall clock stepped back %.3f s; samples after it are kept, the "
+               "estimate's time runs on\n",
+               patient_.c_str(), static_cast<double>(back) * 1e-9);
+}
+
 void PatientFusion::on_detection(const armtrack_msg_Detection& d, int64_t now_ns) {
+  note_clock(now_ns);
   ++det_in_.samples;
   det_in_.rate.tick();
   if (!session_) {
@@ -133,7 +159,7 @@ void PatientFusion::on_detection(const armtrack_msg_Detection& d, int64_t now_ns
   last_det_wall_ns_ = now_ns;
   det_in_.latency_us.add(static_cast<double>(now_s - d.t_exposure_ns) * 1e-3);
   const long fused_before = tracker_->stats().fused;
-  tracker_->feed_detection(to_est(d, TimeBase{session_->t_start_ns}));
+  tracker_->feed_detection(to_est(d, TimeBase{session_->t_start_ns - clock_.total_ns()}));
   // A late detection is fused during re-propagation, not at an IMU sample: remember when it was.
   if (tracker_->stats().fused > fused_before) last_fused_wall_ns_ = now_ns;
 }
@@ -181,6 +207,8 @@ std::vector<armtrack_msg_NodeHealth> PatientFusion::health(const std::string& no
                            : imu_missing ? "IMU missing: no arm state"
                                          : "ok";
   if (imu_gate_.counts().total() > 0) imu_status += "; rejected: " + imu_gate_.counts().summary();
+  if (sessions_refused_ > 0) imu_status += "; " + last_refusal_;
+  if (clock_.steps() > 0) imu_status += "; " + clock_.summary();
   std::string det_status = !open_now        ? "waiting for a session"
                            : vision_missing ? "vision missing: inertial only"
                                             : "ok";

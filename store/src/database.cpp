@@ -26,6 +26,8 @@ const char* to_string(SessionStatus status) {
       return "complete";
     case SessionStatus::kInterrupted:
       return "interrupted";
+    case SessionStatus::kIncomplete:
+      return "incomplete";
   }
   return "?";
 }
@@ -41,6 +43,13 @@ namespace {
 
 std::string refusal(const fs::path& file, const std::string& why) {
   return "refusing to use " + file.string() + ": " + why + "; the file was left unchanged";
+}
+
+std::string damaged(const fs::path& file, const std::string& found) {
+  return "the session store " + file.string() + " is damaged (SQLite's check found: " + found +
+         "). Nothing was changed; recording into it is refused. 'armtrack sessions list --db " +
+         file.string() + "' shows what can still be read and 'armtrack sessions export ID --db " +
+         file.string() + "' recovers the readable samples of a session";
 }
 
 // The first 16 bytes of every SQLite 3 database file (sqlite.org/fileformat.html, 1.3).
@@ -128,7 +137,7 @@ void Database::check_existing(const OpenOptions& options) {
     version = detail::query_int(db_, "PRAGMA user_version");
     tables = detail::query_int(db_, "SELECT count(*) FROM sqlite_master");
   } catch (const StoreError& e) {
-    throw StoreError(refusal(path_, std::string("corrupt or unreadable SQLite file (") + e.what() + ")"));
+    throw DamagedStoreError(damaged(path_, e.what()));
   }
   if (app == 0 && tables == 0) return;  // an empty SQLite file: nothing to lose, initialised below
   if (app != kApplicationId) {
@@ -150,7 +159,7 @@ void Database::check_existing(const OpenOptions& options) {
   } catch (const StoreError& e) {
     report = e.what();
   }
-  if (report != "ok") throw StoreError(refusal(path_, "the database is corrupt: " + report));
+  if (report != "ok") throw DamagedStoreError(damaged(path_, report));
 }
 
 void Database::prepare_schema(const OpenOptions& options) {
@@ -181,16 +190,33 @@ void Database::prepare_schema(const OpenOptions& options) {
 namespace {
 // One function per schema step, each self-contained (the lead renumbers steps at merges).
 void migrate_1_to_2(sqlite3* db) { detail::exec(db, detail::kMigrate1To2Sql); }
-// Schema 2 -> 3: the link's bookkeeping tables (store/replication.hpp); no row is touched.
-void migrate_2_to_3(sqlite3* db) { detail::exec(db, detail::kLinkSchemaSql); }
+// 3 adds the session status 'incomplete' (samples lost while recording). Only the sessions table's
+// CHECK constraint changes, and only gets wider: SQLite's documented procedure for that edits the
+// stored CREATE TABLE text (sqlite.org/lang_altertable.html, "otheralter"), no table copy.
+void migrate_2_to_3(sqlite3* db) {
+  const std::int64_t schema = detail::query_int(db, "PRAGMA schema_version");
+  detail::exec(db, "PRAGMA writable_schema=ON");
+  detail::exec(db, R"sql(UPDATE sqlite_master SET sql = replace(sql,
+      'CHECK (status IN (''open'', ''complete'', ''interrupted''))',
+      'CHECK (status IN (''open'', ''complete'', ''interrupted'', ''incomplete''))')
+    WHERE type = 'table' AND name = 'sessions')sql");
+  detail::exec(db, ("PRAGMA schema_version=" + std::to_string(schema + 1)).c_str());
+  detail::exec(db, "PRAGMA writable_schema=OFF");
+  Statement s(db, "PRAGMA integrity_check");
+  const std::string check = s.step() ? s.text(0) : "no answer";
+  if (check != "ok")
+    throw StoreError(detail::db_file(db) + ": migration to schema 3 left it inconsistent: " + check);
+}
+// Schema 3 -> 4: the link's bookkeeping tables (store/replication.hpp); no row is touched.
+void migrate_3_to_4(sqlite3* db) { detail::exec(db, detail::kLinkSchemaSql); }
 }  // namespace
 
 // Brings an older armtrack file up to kSchemaVersion, each step in its own transaction with its
 // version number, so that a failure leaves the file at the last complete step.
 void Database::migrate(std::int64_t from_version) {
   using Step = void (*)(sqlite3*);
-  static constexpr Step kSteps[] = {nullptr, migrate_1_to_2,
-                                    migrate_2_to_3};  // kSteps[v] goes from v to v + 1
+  static constexpr Step kSteps[] = {nullptr, migrate_1_to_2, migrate_2_to_3,
+                                    migrate_3_to_4};  // kSteps[v] goes from v to v + 1
   static_assert(std::size(kSteps) == kSchemaVersion, "one migration step per schema version");
   for (std::int64_t v = from_version; v < kSchemaVersion; ++v) {
     detail::Transaction tx(db_);

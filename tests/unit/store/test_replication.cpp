@@ -205,32 +205,62 @@ TEST(Replication, row_encoding_rejects_damaged_bytes) {
 namespace armtrack::store {
 namespace {
 
-TEST(Replication, a_schema_2_store_is_migrated_with_its_sessions_kept) {
-  testing::TempDir dir;
-  const auto file = dir.path / "old.db";
-  record_session(file, "S1", 20);
-  {  // make it what armtrack wrote before schema 3 (the link's tables)
-    sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db,
-                           "DROP TABLE link_inbound; DROP TABLE link_sessions; DROP TABLE link_outbound; "
-                           "PRAGMA user_version=2",
-                           nullptr, nullptr, nullptr),
-              SQLITE_OK);
-    sqlite3_close(db);
-  }
-  EXPECT_TRUE(link_states(Database(file, OpenOptions::watcher())).empty());  // read only: no tables, no error
-  Database db(file);
-  EXPECT_EQ(sqlite3_exec(db.handle(), "SELECT * FROM link_inbound, link_sessions, link_outbound", nullptr,
-                         nullptr, nullptr),
-            SQLITE_OK);
+// Turns this build's file back into what schema `version` (1, 2 or 3) wrote: no link tables (4),
+// the sessions CHECK without 'incomplete' (3), no elbow covariance columns (2).
+void downgrade(const std::filesystem::path& file, int version) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+  std::string sql = "DROP TABLE link_inbound; DROP TABLE link_sessions; DROP TABLE link_outbound;";
+  if (version <= 2)
+    sql +=
+        "PRAGMA writable_schema=ON; UPDATE sqlite_master SET sql = replace(sql, ', ''incomplete''))', '))') "
+        "WHERE name = 'sessions'; PRAGMA writable_schema=OFF;";
+  for (int i = 0; version <= 1 && i < 9; ++i)
+    sql += "ALTER TABLE arm_states DROP COLUMN ce" + std::to_string(i) + ";";
+  sql += "PRAGMA user_version=" + std::to_string(version);
+  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  sqlite3_close(db);
+}
 
+int user_version(const Database& db) {
   sqlite3_stmt* s = nullptr;
   sqlite3_prepare_v2(db.handle(), "PRAGMA user_version", -1, &s, nullptr);
-  ASSERT_EQ(sqlite3_step(s), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(s, 0), kSchemaVersion);
+  const int v = sqlite3_step(s) == SQLITE_ROW ? sqlite3_column_int(s, 0) : -1;
   sqlite3_finalize(s);
-  EXPECT_EQ(db.imu(db.find_session("S1")->key).size(), 20u);
+  return v;
+}
+
+TEST(Replication, stores_of_schema_1_2_and_3_open_and_are_migrated_with_their_sessions_kept) {
+  for (int version = 1; version < kSchemaVersion; ++version) {
+    SCOPED_TRACE("schema " + std::to_string(version));
+    testing::TempDir dir;
+    const auto file = dir.path / "old.db";
+    record_session(file, "S1", 20);
+    downgrade(file, version);
+    {  // read only (a watcher): read as it is, no link tables and no error
+      Database old(file, OpenOptions::watcher());
+      EXPECT_EQ(user_version(old), version);
+      EXPECT_TRUE(link_states(old).empty());
+      EXPECT_EQ(old.arm_states(old.track(old.find_session("S1")->key, "live")->id).size(), 20u);
+    }
+    Database db(file);
+    EXPECT_EQ(user_version(db), kSchemaVersion);
+    EXPECT_EQ(sqlite3_exec(db.handle(), "SELECT * FROM link_inbound, link_sessions, link_outbound", nullptr,
+                           nullptr, nullptr),
+              SQLITE_OK);
+    const auto key = db.find_session("S1")->key;
+    EXPECT_EQ(db.imu(key).size(), 20u);
+    const auto arm = db.arm_states(db.track(key, "live")->id);
+    ASSERT_EQ(arm.size(), 20u);
+    EXPECT_EQ(arm[3].p_wrist_W, testing::arm_state(3).p_wrist_W);
+    EXPECT_EQ(
+        sqlite3_exec(db.handle(), "UPDATE sessions SET status = 'incomplete'", nullptr, nullptr, nullptr),
+        SQLITE_OK)
+        << sqlite3_errmsg(db.handle());
+    EXPECT_EQ(db.list_sessions().at(0).status, SessionStatus::kIncomplete);
+    Database again(file);  // the current schema: opens as it is
+    EXPECT_EQ(user_version(again), kSchemaVersion);
+  }
 }
 
 }  // namespace

@@ -25,13 +25,20 @@ class StoreError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The file is an armtrack store but damaged (SQLite's integrity check fails, or a page cannot be
+/// read): what() says so in plain words. Open it with OpenOptions::watcher() to read what is left.
+class DamagedStoreError : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+
 /// SQLite application_id of an armtrack store ('ARMT').
 constexpr std::int32_t kApplicationId = 0x41524D54;
 /// Schema version (PRAGMA user_version) this build writes and reads. An older file opened for
 /// writing is migrated to it step by step (database.cpp); opened read-only it is read as it is.
-/// 2: arm_states has the elbow covariance (ce0..ce8). 3: the home-to-hospital link's bookkeeping
-/// (link_inbound, link_sessions, link_outbound).
-constexpr std::int32_t kSchemaVersion = 3;
+/// 2: arm_states has the elbow covariance (ce0..ce8). 3: a session's status may be 'incomplete'.
+/// 4: the home-to-hospital link's bookkeeping (link_inbound, link_sessions, link_outbound).
+constexpr std::int32_t kSchemaVersion = 4;
 
 /// The per-user default database: $XDG_DATA_HOME/armtrack/sessions.db, else
 /// ~/.local/share/armtrack/sessions.db. Does not create anything.
