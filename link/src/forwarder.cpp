@@ -144,9 +144,21 @@ void Forwarder::send_manifest(Session& s, Clock::time_point now, std::vector<Out
 
 bool Forwarder::send_batch(Session& s, const std::string& name, Stream& st, Clock::time_point now,
                            std::vector<Outgoing>& out) {
-  if (!st.marked || st.sent >= st.home_last) return false;
-  if (!window_.can_send(o_.batch_bytes / 2)) return false;
-  store::RowBatch b = source_.read(s.key, name, st.sent, st.home_last, o_.batch_rows, o_.batch_bytes);
+  if (!st.marked || !window_.can_send(o_.batch_bytes / 2)) return false;
+  // A running session's rows go out as the recorder commits them, a few times a second in small
+  // batches (a burst of a second's rows would hold the live stream behind it); an ended session's up to
+  // its last cursor as fast as the window allows.
+  const bool trickle = s.open;
+  if (trickle && now - st.last_read < o_.trickle_period) return false;
+  if (!trickle && st.sent >= st.home_last) return false;
+  store::RowBatch b =
+      source_.read(s.key, name, st.sent, trickle ? INT64_MAX : st.home_last, o_.batch_rows, o_.batch_bytes);
+  if (trickle) {
+    st.last_read =
+        b.rows > 0 && b.bytes.size() >= o_.batch_bytes / 2 ? Clock::time_point{} : now;  // more waiting?
+    if (b.rows == 0) return false;
+    st.home_last = std::max(st.home_last, b.last);
+  }
   Outgoing o;
   o.session_id = s.id;
   o.stream = name;

@@ -11,7 +11,13 @@ namespace armtrack::store::detail {
 
 namespace {
 
-constexpr std::uint8_t kMagic[3] = {'A', 'R', 1};  // row set, encoding version 1
+constexpr std::uint8_t kMagic[3] = {'A', 'R', 2};  // row set, encoding version 2
+// A column whose values are all reals: their XOR deltas follow byte by byte (every row's byte 0, then
+// every row's byte 1, ...), so that the slowly changing sign, exponent and top bytes of a sensor's
+// values line up and compress (the byte shuffle of blosc and HDF5); otherwise a tag per value.
+constexpr std::uint8_t kColumnReals = 0xF0, kColumnTagged = 0xF1;
+// A column equal to an earlier one in every row (a symmetric covariance's mirrored entries): its index.
+constexpr std::uint8_t kColumnSame = 0xF2;
 // A text equal to the previous row's in the same column (node names, topics, status lines repeat).
 constexpr std::uint8_t kTextSame = 4;
 // Far more than any table has; a bound keeps a malformed count from allocating gigabytes.
@@ -177,6 +183,30 @@ std::vector<std::uint8_t> encode_rows(const RowSet& rows, std::int64_t after) {
     prev_cursor = c;
   }
   for (std::size_t c = 0; c < rows.columns.size(); ++c) {
+    std::size_t same = c;
+    for (std::size_t e = 0; e < c && same == c && !rows.rows.empty(); ++e)
+      if (std::all_of(rows.rows.begin(), rows.rows.end(), [&](const auto& r) { return r[c] == r[e]; }))
+        same = e;
+    if (same != c) {
+      out.push_back(kColumnSame);
+      put_varint(out, same);
+      continue;
+    }
+    const bool reals = std::all_of(rows.rows.begin(), rows.rows.end(),
+                                   [&](const auto& r) { return r[c].type == Value::kReal; });
+    out.push_back(reals ? kColumnReals : kColumnTagged);
+    if (reals) {
+      std::vector<std::uint64_t> x(rows.rows.size());
+      std::uint64_t prev = 0;
+      for (std::size_t r = 0; r < x.size(); ++r) {
+        const std::uint64_t b = bits_of(rows.rows[r][c].f);
+        x[r] = b ^ prev;
+        prev = b;
+      }
+      for (int byte = 0; byte < 8; ++byte)
+        for (std::uint64_t v : x) out.push_back(static_cast<std::uint8_t>(v >> (8 * byte)));
+      continue;
+    }
     Value prev;
     for (const auto& row : rows.rows) encode_value(out, row[c], prev);
   }
@@ -202,6 +232,26 @@ RowSet decode_rows(const std::uint8_t* data, std::size_t size, std::int64_t afte
   }
   rs.rows.assign(nrows, std::vector<Value>(ncols));
   for (std::uint64_t c = 0; c < ncols; ++c) {
+    const std::uint8_t kind = in.byte();
+    if (kind == kColumnSame) {
+      const std::uint64_t e = in.varint();
+      if (e >= c) malformed("a column the same as a later one");
+      for (std::uint64_t r = 0; r < nrows; ++r) rs.rows[r][c] = rs.rows[r][e];
+      continue;
+    }
+    if (kind == kColumnReals) {
+      const std::uint8_t* p = in.bytes(static_cast<std::size_t>(nrows) * 8);
+      std::uint64_t prev = 0;
+      for (std::uint64_t r = 0; r < nrows; ++r) {
+        std::uint64_t x = 0;
+        for (int byte = 0; byte < 8; ++byte) x |= std::uint64_t{p[byte * nrows + r]} << (8 * byte);
+        prev ^= x;
+        rs.rows[r][c].type = Value::kReal;
+        rs.rows[r][c].f = double_of(prev);
+      }
+      continue;
+    }
+    if (kind != kColumnTagged) malformed("unknown column kind " + std::to_string(kind));
     Value prev;
     for (std::uint64_t r = 0; r < nrows; ++r) rs.rows[r][c] = decode_value(in, prev);
   }

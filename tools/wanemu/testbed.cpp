@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <thread>
 
@@ -64,22 +65,26 @@ std::string Testbed::unavailable() {
 
 Testbed::Testbed(TestbedOptions o) : o_(std::move(o)) {
   if (o_.prefix.empty()) o_.prefix = "lk" + std::to_string(::getpid() % 100000);
-  control_path_ = o_.work_dir + "/wanemu.sock";
+  // A Unix socket's path holds 107 bytes at most: a short one of its own, not inside work_dir.
+  control_path_ = "/tmp/" + o_.prefix + "-wanemu.sock";
   try {
     up();
   } catch (...) {
-    this->~Testbed();
+    down();
     throw;
   }
 }
 
-Testbed::~Testbed() {
+Testbed::~Testbed() { down(); }
+
+void Testbed::down() {
   if (emulator_pid_ > 0) {
     ::kill(emulator_pid_, SIGTERM);
     int st = 0;
     ::waitpid(emulator_pid_, &st, 0);
     emulator_pid_ = -1;
   }
+  ::unlink(control_path_.c_str());
   shell("ip netns del " + hospital_ns());
   shell("ip netns del " + wan_ns());
   for (int k = 1; k <= o_.homes; ++k) {
@@ -156,11 +161,12 @@ void Testbed::up() {
     must(nat + "link set lan0 up");
     must(home + "route add default via 192.168.1.1");
     must("ip netns exec " + nat_ns(k) + " sysctl -qw net.ipv4.ip_forward=1");
-    must(
-        "echo 'table ip nat { chain postrouting { type nat hook postrouting priority srcnat; oifname "
-        "\"wan0\" "
-        "masquerade; } }' | ip netns exec " +
-        nat_ns(k) + " nft -f -");
+    // A home router: what leaves by the WAN side leaves with the router's address (masquerade).
+    const std::string rules = o_.work_dir + "/nat.nft";
+    std::ofstream(rules)
+        << "table ip nat {\n  chain postrouting {\n    type nat hook postrouting priority srcnat;\n"
+           "    oifname \"wan0\" masquerade\n  }\n}\n";
+    must("ip netns exec " + nat_ns(k) + " nft -f " + rules);
   }
 }
 

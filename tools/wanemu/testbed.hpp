@@ -52,6 +52,7 @@ class Testbed {
 
  private:
   void up();
+  void down();
   void control(const std::string& line, std::string* reply = nullptr);
   TestbedOptions o_;
   std::string control_path_;
