@@ -108,7 +108,11 @@ struct Guard::Impl {
   GuardStats stats;
   std::map<std::uint64_t, Conn> conns;
   std::map<std::string, int> per_address;
-  std::map<std::string, Clock::time_point> said;  // last log line per address (one per 10 s)
+  struct Said {
+    Clock::time_point t{};
+    std::uint64_t more = 0;  // closed since without a line
+  };
+  std::map<std::string, Said> said;  // last log line per address (one per 10 s: a scan does not flood it)
   std::uint64_t next_id = 1;
 
   Impl(GuardOptions opts, Log l) : o(std::move(opts)), log(std::move(l)) {
@@ -138,10 +142,14 @@ struct Guard::Impl {
 
   void say(const Conn& c, const std::string& what) {
     const auto now = Clock::now();
-    auto& t = said[c.address];
-    if (t != Clock::time_point{} && now - t < std::chrono::seconds(10)) return;
-    t = now;
-    log("guard: closed the connection from " + c.peer + ": " + what);
+    auto& s = said[c.address];
+    if (s.t != Clock::time_point{} && now - s.t < std::chrono::seconds(10)) {
+      ++s.more;
+      return;
+    }
+    log("guard: closed the connection from " + c.peer + ": " + what +
+        (s.more ? " (and " + std::to_string(s.more) + " more from that address in the 10 s before)" : ""));
+    s = {now, 0};
   }
 
   void watch(int fd, std::uint64_t tag, std::uint32_t events, bool add) {

@@ -76,12 +76,14 @@ struct HospitalLink::Channel {
   LinkMonitor monitor;
   DelayHistogram delay;
   std::uint64_t live_arm = 0, live_health = 0, refusals = 0;
+  RateLimit batch_bytes, live_samples;  // what this home may send per second
+  std::int64_t over_limit_said_ns = 0;
   LoopFilter loop;  // what this hospital relayed itself, coming back (a home on the same bus)
   std::vector<dds::Sample<armtrack_msg_ArmState>> arm_buf;
   std::vector<dds::Sample<armtrack_msg_NodeHealth>> health_buf;
   std::vector<dds::Sample<armtrack_msg_SessionInfo>> info_buf;
 
-  Channel(const EnrolledHome& home, Wan& w, const LinkMonitor::Options& mo)
+  Channel(const EnrolledHome& home, Wan& w, const HospitalLinkOptions& o)
       : patient(home.patient),
         subject(home.subject),
         pub(w.p, qos::partition_qos(home.wan_partition)),
@@ -99,7 +101,9 @@ struct HospitalLink::Channel {
         l_arm(lpub, w.l_arm, qos::relayed_writer_qos(qos::Stream::kArmState)),
         l_health(qos::make_writer(lpub, w.l_health)),
         l_info(qos::make_writer(lpub, w.l_info)),
-        monitor(home.patient, mo) {}
+        monitor(home.patient, o.monitor),
+        batch_bytes(o.max_kbit_per_patient * 125.0, o.max_kbit_per_patient * 250.0),  // 2 s of burst
+        live_samples(o.max_live_per_patient, o.max_live_per_patient * 2.0) {}
 };
 
 HospitalLink::HospitalLink(HospitalLinkOptions o, Log log)
@@ -108,7 +112,7 @@ HospitalLink::HospitalLink(HospitalLinkOptions o, Log log)
   wan_ = std::make_unique<Wan>(o_);
   dds_attach_t token = 0;
   for (const auto& home : o_.patients) {
-    channels_.push_back(std::make_unique<Channel>(home, *wan_, o_.monitor));
+    channels_.push_back(std::make_unique<Channel>(home, *wan_, o_));
     Channel& c = *channels_.back();
     for (const dds::ReadCondition* cond : {&c.c_batch, &c.c_arm, &c.c_health, &c.c_info})
       wan_->ws.attach(*cond, ++token);
@@ -157,10 +161,25 @@ void HospitalLink::take(Channel& c, std::int64_t now) {
            (c.subject.empty() ? "" : " (" + c.subject + ")") + " that names patient " + named +
            ": a home may only send its own patient's data (" + std::to_string(c.refusals) + " so far)");
   };
+  // Over the patient's rate limit: dropped unanswered (a batch comes again after its retransmit time),
+  // said once a minute.
+  auto over_limit = [&](RateLimit& r, double units) {
+    if (r.take(units, now)) return false;
+    if (now - c.over_limit_said_ns > 60'000'000'000) {
+      c.over_limit_said_ns = now;
+      log_("the home of patient " + c.patient + (c.subject.empty() ? "" : " (" + c.subject + ")") +
+           " sends faster than its limit (" + std::to_string(static_cast<long>(o_.max_kbit_per_patient)) +
+           " kbit/s of backfill, " + std::to_string(static_cast<long>(o_.max_live_per_patient)) +
+           " live samples/s): " + std::to_string(c.batch_bytes.refused()) + " batches (sent again) and " +
+           std::to_string(c.live_samples.refused()) + " live samples dropped so far");
+    }
+    return true;
+  };
   c.batch.take_each(
       [&](const armtrack_msg_LinkBatch& b, const dds_sample_info_t& info) {
         if (!info.valid_data) return;
         if (c.patient != b.patient_id) return refuse("LinkBatch", b.patient_id);
+        if (over_limit(c.batch_bytes, static_cast<double>(b.payload._length))) return;
         c.monitor.on_heard(now);
         const auto receipt = inbox_->receive(c.patient, b);
         c.ack.try_write(receipt, receipt.t_ns);
@@ -179,6 +198,7 @@ void HospitalLink::take(Channel& c, std::int64_t now) {
       refuse("ArmState", s.data.patient_id);
       continue;
     }
+    if (over_limit(c.live_samples, 1.0)) continue;
     ++c.live_arm;
     c.monitor.on_live_arm(s.data.t_meas_ns, now);
     c.delay.add(now - s.data.t_meas_ns);
@@ -196,6 +216,7 @@ void HospitalLink::take(Channel& c, std::int64_t now) {
       refuse("NodeHealth", s.data.patient_id);
       continue;
     }
+    if (over_limit(c.live_samples, 1.0)) continue;
     ++c.live_health;
     c.monitor.on_home_health(s.data.node, now);
     c.l_health.try_write(s.data, s.info.source_timestamp);
@@ -257,6 +278,7 @@ std::vector<PatientSnapshot> HospitalLink::snapshot() const {
     s.live_health = c->live_health;
     s.deadline_missed = c->arm.requested_deadline_missed().total_count;
     s.refusals = c->refusals;
+    s.over_limit = c->batch_bytes.refused() + c->live_samples.refused();
     s.delay_p50_ms = c->delay.percentile(0.5) * 1e-6;
     s.delay_p99_ms = c->delay.percentile(0.99) * 1e-6;
     s.delay_max_ms = static_cast<double>(c->delay.max()) * 1e-6;

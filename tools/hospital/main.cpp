@@ -62,6 +62,10 @@ live::ParseStatus parse(int argc, char** argv, HospitalOptions& o) {
   opts.add("offline-after", o.link.monitor.offline_after_s, "s: a home not heard from this long is offline");
   opts.add("catching-up-rows", o.link.monitor.catching_up_rows,
            "samples outstanding beyond which a connected home is said to be catching up");
+  opts.add("max-kbit-per-patient", o.link.max_kbit_per_patient,
+           "kbit/s of backfill a home may send (beyond: dropped, sent again); 0 = no limit");
+  opts.add("max-live-per-patient", o.link.max_live_per_patient,
+           "live samples per second a home may send (beyond: dropped); 0 = no limit");
   opts.add("max-connections", o.guard.max_connections, "guard: open connections at most");
   opts.add("max-per-address", o.guard.max_per_address, "guard: connections from one address at most");
   opts.add("status-file", o.status_file, "write each patient's link state as JSON here every second");

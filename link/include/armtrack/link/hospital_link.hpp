@@ -9,6 +9,7 @@
 // - the link's state per patient as NodeHealth (node "link", topic "armtrack/link") on that bus.
 #include <armtrack/link/inbox.hpp>
 #include <armtrack/link/link_health.hpp>
+#include <armtrack/link/rate_limit.hpp>
 #include <armtrack/link/wan_config.hpp>
 
 #include <atomic>
@@ -39,6 +40,9 @@ struct HospitalLinkOptions {
   double health_period_s = 1.0;        ///< the link's NodeHealth per patient
   LinkMonitor::Options monitor;        ///< offline after, catching up beyond
   std::string delay_log;               ///< CSV of every live ArmState's delay ("" = none), for analysis
+  double max_kbit_per_patient =
+      8000;  ///< a home's batches beyond this rate are dropped (sent again); 0 = none
+  double max_live_per_patient = 100;  ///< live samples per second per home at most (25 ArmState + health)
 };
 
 /// One patient, for the status file and the benchmark.
@@ -51,6 +55,7 @@ struct PatientSnapshot {
   std::uint64_t live_health = 0;      ///< live NodeHealth samples received
   std::uint64_t deadline_missed = 0;  ///< of the live ArmState reader on the WAN
   std::uint64_t refusals = 0;         ///< samples refused (naming another patient)
+  std::uint64_t over_limit = 0;       ///< batches and live samples dropped over the patient's rate limit
   double delay_p50_ms = 0.0, delay_p99_ms = 0.0, delay_max_ms = 0.0;  ///< live delay since the start
   std::uint64_t delay_samples = 0;
   std::int64_t last_heard_ns = 0;
