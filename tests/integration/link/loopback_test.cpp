@@ -1,8 +1,12 @@
 // The link on one machine (loopback, no emulated WAN): armtrack home and armtrack hospital as a user
 // runs them, with DDS Security and the guard. Runs everywhere; the netns test adds NAT and the WAN.
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <fstream>
+#include <random>
 #include <thread>
 
 #include "io/test_dir.hpp"
@@ -139,6 +143,64 @@ TEST(LinkLoopback, refuses_other_cas_expired_permissions_other_partitions_and_ot
       << read_file(d + "/claims.log");
   // None of them got anything into the hospital's store.
   EXPECT_EQ(run(bin("sessions") + " list --db " + h.db).find("P1 "), std::string::npos);
+}
+
+// A TCP connection to 127.0.0.1:port that has sent `bytes` (closed by the destructor).
+struct Sender {
+  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  Sender(int port, const std::string& bytes) {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && !bytes.empty())
+      (void)!::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL);
+  }
+  ~Sender() { ::close(fd); }
+  bool send_byte() { return ::send(fd, "\0", 1, MSG_NOSIGNAL) == 1; }
+};
+
+// Measured (README, "Home to hospital"): Cyclone's own plain TCP listener survives garbage, but a
+// sender that begins a message and then sends a byte a second holds its one receive thread, and the
+// hospital hears no home for as long as it likes. The guard in front of it must keep the home heard.
+TEST(LinkLoopback, garbage_and_a_slow_sender_at_the_guard_do_not_silence_a_home) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  Hospital h(d);
+  run(bin("pki") + " init --dir " + h.pki);
+  run(bin("pki") + " enroll --dir " + h.pki + " --patient P1");
+  h.start();
+  auto home = start("home-link", home_link(h, "P1", h.pki + "/homes/P1", d + "/home.db"), d + "/home.log");
+  ASSERT_TRUE(
+      wait_until([&] { return patient_status(h.status, "P1").value("state", "") == "connected"; }, 60s))
+      << read_file(h.log) << read_file(d + "/home.log");
+  std::mt19937 rng(7);
+  std::string noise(4096, '\0');
+  for (auto& c : noise) c = static_cast<char>(rng());
+  for (const std::string& junk :
+       {noise, std::string("\x16\x03\x01\x00\xc8\x01\x00\x00\xc4\x03\x03", 11) + noise,
+        std::string("GET / HTTP/1.1\r\nHost: x\r\n\r\n"), std::string()})
+    for (int i = 0; i < 10; ++i) Sender(h.port, junk);
+  // Part of a DDS message as Cyclone frames it (a 200-byte message announced), then a byte a second.
+  std::string part =
+      std::string("RTPS\x02\x01\x01\x10", 8) + std::string(12, '\xab') + std::string("\x81\x01\x04\x00", 4);
+  part += std::string("\xc8\x00\x00\x00", 4);
+  Sender slow(h.port, part);
+  double worst_s = 0.0;
+  for (int i = 0; i < 10 && slow.send_byte(); ++i) {
+    std::this_thread::sleep_for(1s);
+    const auto j = status(h.status);
+    const auto p = patient_status(h.status, "P1");
+    worst_s = std::max(worst_s, static_cast<double>(j.value("t_ns", std::int64_t{0}) -
+                                                    p.value("last_heard_ns", std::int64_t{0})) *
+                                    1e-9);
+  }
+  std::printf("the home unheard at most %.1f s while a slow sender was at the guard\n", worst_s);
+  EXPECT_LT(worst_s, 3.0);
+  EXPECT_TRUE(h.p->running()) << read_file(h.log);
+  EXPECT_EQ(patient_status(h.status, "P1").value("state", ""), "connected");
+  const std::string log = read_file(h.log);
+  EXPECT_NE(log.find("guard: closed the connection from 127.0.0.1"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -266,8 +266,8 @@ TEST(LinkNetns, three_homes_through_nat_lose_nothing_across_an_outage_and_a_hosp
       [&] { return patient_status(site.status_file, kPatients[0]).value("live_arm", 0) > 100; }, 120s))
       << read_file(site.hospital_log);
   const std::int64_t t_live = wall_ns();
-  std::this_thread::sleep_for(40s);
-  refused.clear();  // stopped: they had 40 s to get anything in
+  std::this_thread::sleep_for(20s);
+  refused.clear();  // stopped: they had 20 s to get anything in (a refusal takes ~1 s)
 
   // Home 1's uplink is cut for 60 s mid-session; recording goes on at home.
   const std::int64_t t_cut = wall_ns();
