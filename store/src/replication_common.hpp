@@ -5,6 +5,7 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,13 @@
 #include "row_codec.hpp"
 
 namespace armtrack::store::detail {
+
+/// Wall-clock time now, ns since the Unix epoch (the link's bookkeeping stamps).
+inline std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
 
 /// Where a stream's rows live: a table and the column holding the session (or track) key.
 struct StreamTable {

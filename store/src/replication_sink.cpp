@@ -11,17 +11,12 @@
 #include "sqlite_util.hpp"
 
 namespace armtrack::store {
+using detail::now_ns;
 using detail::RowSet;
 using detail::Statement;
 using detail::Value;
 
 namespace {
-
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 Database open_sink(const std::filesystem::path& file, std::optional<RecorderLock>& lock) {
   std::error_code ec;

@@ -7,16 +7,11 @@
 #include "sqlite_util.hpp"
 
 namespace armtrack::store {
+using detail::now_ns;
 using detail::Statement;
 using detail::Value;
 
 namespace {
-
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 Value int_value(std::int64_t v) {
   Value x;

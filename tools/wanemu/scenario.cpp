@@ -32,6 +32,35 @@ Process start(const std::string& name, std::vector<std::string> argv, const std:
   return std::make_unique<live::Child>(name, argv, log);
 }
 
+std::vector<std::string> home_command(const std::string& patient, const std::string& bundle, int port,
+                                      const std::string& dir, double session_s, int seed,
+                                      int send_timeout_s) {
+  return {bin("home"),
+          "--patient",
+          patient,
+          "--pki",
+          bundle,
+          "--hospital",
+          Testbed::kHospitalIp,
+          "--hospital-port",
+          std::to_string(port),
+          "--db",
+          dir + "/home.db",
+          "--logs",
+          dir,
+          "--simulate",
+          "circle",
+          "--sessions",
+          "1",
+          "--session-duration",
+          std::to_string(session_s),
+          "--seed",
+          std::to_string(seed),
+          "--exit-when-sent",
+          "--send-timeout",
+          std::to_string(send_timeout_s)};
+}
+
 bool wait_until(const std::function<bool()>& ok, std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < end) {

@@ -28,6 +28,11 @@ std::string bus_config(const std::string& path, int domain);
 /// `argv` run with `env` set (through /usr/bin/env, which execs it: the pid is the command's).
 Process start(const std::string& name, std::vector<std::string> argv, const std::string& log,
               const std::map<std::string, std::string>& env = {});
+/// armtrack home as the test and the benchmark run it in a home namespace: one simulated circle session
+/// of `session_s` s into `dir`/home.db (logs in `dir`), sent to the hospital (Testbed::kHospitalIp:port),
+/// exiting when the hospital has every session (exit 1 after `send_timeout_s`).
+std::vector<std::string> home_command(const std::string& patient, const std::string& bundle, int port,
+                                      const std::string& dir, double session_s, int seed, int send_timeout_s);
 /// Polls `ok` every 200 ms for up to `timeout`; true as soon as it holds.
 bool wait_until(const std::function<bool()>& ok, std::chrono::milliseconds timeout);
 std::string read_file(const std::string& path);

@@ -179,32 +179,10 @@ struct Site {
   }
   Process home(int k, double session_s) {
     const std::string p = kPatients[k - 1], d = dir + "/home" + std::to_string(k);
-    return start("home" + std::to_string(k),
-                 tb.in(tb.home_ns(k), {bin("home"),
-                                       "--patient",
-                                       p,
-                                       "--pki",
-                                       pki + "/homes/" + p,
-                                       "--hospital",
-                                       Testbed::kHospitalIp,
-                                       "--hospital-port",
-                                       std::to_string(kPort),
-                                       "--db",
-                                       d + "/home.db",
-                                       "--logs",
-                                       d,
-                                       "--simulate",
-                                       "circle",
-                                       "--sessions",
-                                       "1",
-                                       "--session-duration",
-                                       std::to_string(session_s),
-                                       "--seed",
-                                       std::to_string(k),
-                                       "--exit-when-sent",
-                                       "--send-timeout",
-                                       "300"}),
-                 d + ".log", {{"CYCLONEDDS_URI", bus_config(dir + "/home-bus.xml", 0)}});
+    return start(
+        "home" + std::to_string(k),
+        tb.in(tb.home_ns(k), wanemu::home_command(p, pki + "/homes/" + p, kPort, d, session_s, k, 300)),
+        d + ".log", {{"CYCLONEDDS_URI", bus_config(dir + "/home-bus.xml", 0)}});
   }
   /// A home link alone (for the refused homes), with the bundle `bundle`.
   Process link_only(int k, const std::string& name, const std::string& patient, const std::string& bundle) {

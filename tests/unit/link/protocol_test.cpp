@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <armtrack/link/forwarder.hpp>
 #include <armtrack/link/inbox.hpp>
+#include <armtrack/link/link_health.hpp>
 #include <armtrack/live/convert.hpp>
 #include <armtrack/store/session_writer.hpp>
 
@@ -33,23 +34,6 @@ void record(const std::filesystem::path& db, int sessions, int n) {
   w.flush();
 }
 
-armtrack_msg_LinkBatch to_sample(const Outgoing& o) {
-  armtrack_msg_LinkBatch b{};
-  live::set_text(b.patient_id, "P1");
-  live::set_text(b.session_id, o.session_id);
-  live::set_text(b.stream, o.stream);
-  b.kind = o.kind;
-  b.batch_id = o.batch_id;
-  b.after = o.after;
-  b.last = o.last;
-  b.rows = o.rows;
-  b.codec = o.codec;
-  b.raw_size = o.raw_size;
-  b.payload._buffer = const_cast<std::uint8_t*>(o.payload.data());
-  b.payload._length = static_cast<std::uint32_t>(o.payload.size());
-  return b;
-}
-
 // Runs the exchange for `rounds` rounds of 20 ms of simulated time; `drop` decides per sample whether
 // the wire loses it. Returns the rounds it took until the forwarder had nothing pending.
 int exchange(Forwarder& fwd, Inbox& inbox, int rounds, const std::function<bool()>& drop) {
@@ -62,7 +46,7 @@ int exchange(Forwarder& fwd, Inbox& inbox, int rounds, const std::function<bool(
     if (r % 50 == 0) fwd.on_ack(hello, now);
     for (const auto& o : fwd.next(now)) {
       if (drop()) continue;
-      const auto receipt = inbox.receive("P1", to_sample(o));
+      const auto receipt = inbox.receive("P1", to_sample("P1", o));
       if (!drop()) fwd.on_ack(receipt, now + std::chrono::milliseconds(5));
     }
     for (const auto& a : inbox.commit())
