@@ -38,6 +38,7 @@ struct BenchOptions {
   double session = 150.0;      // s of each live session
   double outage = 60.0;        // s home 1's uplink is cut
   double backfill_min = 30.0;  // minutes of the session sent by backfill
+  double trickle = 0.25;       // s: armtrack home --trickle
   double delay_ms = 40.0, jitter_ms = 10.0, loss = 0.02, uplink_kbit = 2000.0;
   std::string keep;  // folder kept with the stores and logs ("": a temporary one, removed)
 };
@@ -100,6 +101,7 @@ struct Bench {
   wanemu::Process home(int k, const char* patient, int port, bool secure) {
     const std::string h = d + "/home" + std::to_string(k);
     auto argv = wanemu::home_command(patient, d + "/pki/homes/" + patient, port, h, o.session, k, 600);
+    argv.insert(argv.end(), {"--trickle", std::to_string(o.trickle)});
     if (!secure) argv.insert(argv.end(), {"--no-security", "--wan-domain", "78"});
     return wanemu::start("home" + std::to_string(k), tb.in(tb.home_ns(k), argv), h + ".log",
                          {{"CYCLONEDDS_URI", wanemu::bus_config(h + "-bus.xml", 0)}});
@@ -262,6 +264,7 @@ int main(int argc, char** argv) {
   opts.add("session", o.session, "seconds of each live session");
   opts.add("outage", o.outage, "seconds home 1's uplink is cut mid-session");
   opts.add("backfill-min", o.backfill_min, "minutes of the session sent by backfill");
+  opts.add("trickle", o.trickle, "s: a running session's rows go to the hospital this often (armtrack home)");
   opts.add("delay", o.delay_ms, "ms: one-way delay of the emulated WAN");
   opts.add("jitter", o.jitter_ms, "ms: +- jitter of that delay");
   opts.add("loss", o.loss, "fraction of frames lost each way");

@@ -34,6 +34,7 @@ double g_duration = 0.0;  // s; 0 = until SIGINT/SIGTERM
 live::ParseStatus parse(int argc, char** argv, link::HomeLinkOptions& o) {
   live::Options opts("armtrack-home-link",
                      "The home's end of the link: the home's sessions to the hospital, live and complete.");
+  double trickle_s = std::chrono::duration<double>(o.forward.trickle_period).count();
   opts.add("patient", o.patient, "the home's patient code");
   opts.add("hospital", o.hospital_host, "the hospital's address (name or IP)");
   opts.add("hospital-port", o.hospital_port, "the hospital's link port");
@@ -48,11 +49,17 @@ live::ParseStatus parse(int argc, char** argv, link::HomeLinkOptions& o) {
   opts.add("offline-after", o.offline_after_s, "s without the hospital's heartbeat: offline");
   opts.add("watchdog", o.watchdog_s,
            "s: silent this long after being online, or a write this long: start over");
+  opts.add("trickle", trickle_s, "s: a running session's recorded rows go to the hospital this often");
   opts.add("duration", g_duration, "s to run; 0 = until SIGINT/SIGTERM");
   opts.add("trace", o.wan.trace, "Cyclone trace categories on the WAN domain (debugging)");
   opts.add("trace-file", o.wan.trace_file, "file for that trace");
   const auto st = opts.parse(argc, argv);
   if (st != live::ParseStatus::kRun) return st;
+  if (!(trickle_s > 0.0 && trickle_s <= 60.0)) {
+    std::fprintf(stderr, "armtrack-home-link: --trickle: expected seconds in (0, 60], got %g\n", trickle_s);
+    return live::ParseStatus::kError;
+  }
+  o.forward.trickle_period = std::chrono::milliseconds(static_cast<std::int64_t>(trickle_s * 1000.0));
   if (!qos::valid_patient_code(o.patient)) {
     std::fprintf(stderr, "armtrack-home-link: --patient: expected [A-Za-z0-9_-]{1,64}, got '%s'\n",
                  o.patient.c_str());

@@ -38,6 +38,7 @@ live::ParseStatus parse(int argc, char** argv, HomeOptions& o) {
   opts.add("logs", o.logs, "folder of the processes' logs (empty: beside the store, home-logs/)");
   opts.add("live-rate", o.live_rate, "Hz: ArmState sent live to the hospital at most this often");
   opts.add("watchdog", o.watchdog, "s: a link silent this long after being online starts over");
+  opts.add("trickle", o.trickle, "s: a running session's recorded rows go to the hospital this often");
   opts.add("simulate", o.simulate,
            "simulated sessions of this pattern (circle, reach, ...); empty: real sensors");
   opts.add("sessions", o.sessions, "simulated sessions to run (0: one after the other until Ctrl-C)");

@@ -79,7 +79,9 @@ void Supervisor::keep_link() {
                                    "--live-rate",
                                    num(o_.live_rate),
                                    "--watchdog",
-                                   num(o_.watchdog)};
+                                   num(o_.watchdog),
+                                   "--trickle",
+                                   num(o_.trickle)};
   if (!o_.pki.empty()) argv.insert(argv.end(), {"--pki", o_.pki});
   if (!o_.security) argv.push_back("--no-security");
   if (!o_.wan_interface.empty()) argv.insert(argv.end(), {"--wan-interface", o_.wan_interface});
