@@ -60,7 +60,9 @@ function linkTrouble() {
   const l = status && status.link;
   if (!l) return '';
   if (!l.alive || l.age_s > 5) return `no news from the patient's home link for ${ago(Math.max(l.age_s, 0) * 1000)}`;
-  if (l.status && !/^connected/i.test(l.status)) return `the link from the patient's home says "${l.status}"`;
+  // The hospital's link monitor says "connected; ...", "catching up: ...", "offline since ...", and
+  // appends "; home node NAME silent" when one of the home's nodes stopped reporting.
+  if (l.status && (!/^connected/i.test(l.status) || /silent/i.test(l.status))) return `the link from the patient's home says "${l.status}"`;
   return '';
 }
 
