@@ -197,7 +197,7 @@ class YamlFile {
     Eigen::MatrixXd out(rows, cols);
     for (int r = 0; r < rows; ++r)
       for (int c = 0; c < cols; ++c) {
-        out(r, c) = d.at<double>(r, c);
+        out(r, c) = d.at<double>(r, c) + 0.0;  // -0 is 0: OpenCV writes both as "0."
         if (!std::isfinite(out(r, c))) fail(key, expected + " of finite numbers", "a non-finite entry");
       }
     return out;
