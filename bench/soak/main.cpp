@@ -9,8 +9,8 @@
 // block's p99 within 1.5x the first's; no deadline missed; store size linear in samples (bytes per
 // sample printed, with the fit's r^2). Exits 1 on a miss. --duration S for shorter runs (the RSS
 // slope is then fitted after the first third). The recorder's RSS holds SQLite's page cache, which
-// grows to its 64 MiB bound with the store (about 20 minutes for one patient): its slope once the
-// store is larger is printed beside.
+// grows to its bound (--cache-mib, 8 MiB for one patient as at home) with the store: its slope once
+// the store is larger is printed beside.
 #include <sqlite3.h>
 #include <unistd.h>
 #include <armtrack/dds/clock.hpp>
@@ -37,6 +37,9 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
+
+// The recorder's page cache bound for one patient (its default, store::OpenOptions::kHomeCacheMib).
+constexpr int kRecorderCacheMib = 8;
 
 struct SoakOptions {
   double duration = 7200.0;  // s of the session
@@ -175,7 +178,8 @@ int main(int argc, char** argv) {
     n.child = std::make_unique<live::Child>(name, args, (dir / (name + ".log")).string());
     nodes.emplace_back(name, std::move(n));
   };
-  start("recorder", {bin("recorder"), "--patient", patient, "--db", db.string()});
+  start("recorder", {bin("recorder"), "--patient", patient, "--db", db.string(), "--cache-mib",
+                     std::to_string(kRecorderCacheMib)});
   std::this_thread::sleep_for(1500ms);
   start("session", {bin("session"), "start", "--patient", patient, "--subject",
                     (sim / "subject.yaml").string(), "--camera", (sim / "camera.yaml").string()});
@@ -253,22 +257,23 @@ int main(int argc, char** argv) {
                 node ? (std::isfinite(slope) && slope <= 1.0 ? "" : "  MISSED") : "  (load generator)");
     if (node && !(std::isfinite(slope) && slope <= 1.0)) ok = false;
   }
-  // The recorder's RSS includes SQLite's page cache, which fills up to its bound (cache_size, 64 MiB)
+  // The recorder's RSS includes SQLite's page cache, which fills up to its bound (kRecorderCacheMib)
   // as the store grows: growth until then is the cache, not a leak. Shown beside, for reading.
   {
     const auto& rec = nodes.front().second;
     std::vector<double> x, y;
     for (size_t i = 0; i < rec.t_min.size() && i < db_bytes.size(); ++i)
-      if (db_bytes[i] >= 64.0 * 1024 * 1024 && std::isfinite(rec.rss[i]))
+      if (db_bytes[i] >= kRecorderCacheMib * 1024.0 * 1024 && std::isfinite(rec.rss[i]))
         x.push_back(rec.t_min[i] / 60), y.push_back(rec.rss[i]);
     if (x.size() >= 2)
       std::printf(
-          "  (recorder once the store outgrew SQLite's 64 MiB page cache: %+.3f MiB/h over %zu points)\n",
-          fit(x, y).first, x.size());
+          "  (recorder once the store outgrew SQLite's %d MiB page cache: %+.3f MiB/h over %zu points)\n",
+          kRecorderCacheMib, fit(x, y).first, x.size());
     else
       std::printf(
-          "  (the store never outgrew SQLite's 64 MiB page cache: the recorder's growth is that cache "
-          "filling)\n");
+          "  (the store never outgrew SQLite's %d MiB page cache: the recorder's growth is that cache "
+          "filling)\n",
+          kRecorderCacheMib);
   }
   const double ratio = blocks.back().second / blocks.front().second;
   std::printf("latency p99: first block %.3f ms, last %.3f ms: %.2fx (target <= 1.5x)%s\n",

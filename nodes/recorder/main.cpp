@@ -1,4 +1,4 @@
-// armtrack-recorder [--db FILE] [--patient CODE | --all] [--commit-ms N] [--queue N]
+// armtrack-recorder [--db FILE] [--patient CODE | --all] [--commit-ms N] [--queue N] [--cache-mib N]
 // Records every armtrack topic of one patient partition (or all patients') into the session store.
 // A session opens with its SessionInfo (transient-local: a late recorder still gets it), closes
 // with SESSION_CLOSED or when its writers leave; samples of unknown sessions are counted, not stored.
@@ -33,10 +33,12 @@ struct Args {
   bool all = false;
   int commit_ms = 100;         ///< commit interval, ms
   std::size_t queue = 200000;  ///< samples held in memory at most
+  int cache_mib = 0;           ///< SQLite page cache bound; 0 = by partition (store::OpenOptions)
 };
 
 constexpr const char* kUsage =
-    "usage: armtrack-recorder [--db FILE] (--patient CODE | --all) [--commit-ms N] [--queue N]\n";
+    "usage: armtrack-recorder [--db FILE] (--patient CODE | --all) [--commit-ms N] [--queue N]\n"
+    "                         [--cache-mib N]   SQLite page cache, MiB (default 8; 64 with --all)\n";
 
 bool parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
@@ -48,15 +50,21 @@ bool parse(int argc, char** argv, Args& a) {
       a.patient = argv[++i];
     else if (s == "--all")
       a.all = true;
-    else if ((s == "--commit-ms" || s == "--queue") && has) {
+    else if ((s == "--commit-ms" || s == "--queue" || s == "--cache-mib") && has) {
       char* end = nullptr;
       const long v = std::strtol(argv[++i], &end, 10);
       if (end == argv[i] || *end != '\0' || v <= 0)
         return std::fprintf(stderr, "armtrack-recorder: %s expected a positive whole number, got '%s'\n",
                             s.c_str(), argv[i]),
                false;
+      if ((s == "--commit-ms" || s == "--cache-mib") && v > 1000000)
+        return std::fprintf(stderr, "armtrack-recorder: %s expected at most 1000000, got '%s'\n", s.c_str(),
+                            argv[i]),
+               false;
       if (s == "--commit-ms")
         a.commit_ms = static_cast<int>(v);
+      else if (s == "--cache-mib")
+        a.cache_mib = static_cast<int>(v);
       else
         a.queue = static_cast<decltype(a.queue)>(v);
     } else
@@ -242,13 +250,18 @@ int main(int argc, char** argv) {
     store::WriterOptions wo;
     wo.commit_interval = std::chrono::milliseconds(a.commit_ms);
     wo.queue_capacity = a.queue;
+    // One patient's recorder (at home) needs a small page cache; every patient's (a hospital) more.
+    wo.open.cache_mib = a.cache_mib > 0 ? a.cache_mib
+                        : a.all         ? store::OpenOptions::kManyPatientsCacheMib
+                                        : store::OpenOptions::kHomeCacheMib;
     const auto path = a.db.empty() ? store::default_db_path() : std::filesystem::path(a.db);
     store::SessionWriter writer(path, wo);
     std::printf(
         "armtrack-recorder %s: db %s, partition %s, commit every %d ms, queue %zu samples "
-        "(when full: newest dropped and counted)\n",
+        "(when full: newest dropped and counted), page cache %d MiB\n",
         kVersion, path.c_str(),
-        a.all ? qos::kAllPatientsPartition : qos::patient_partition(a.patient).c_str(), a.commit_ms, a.queue);
+        a.all ? qos::kAllPatientsPartition : qos::patient_partition(a.patient).c_str(), a.commit_ms, a.queue,
+        wo.open.cache_mib);
     if (writer.recovered_sessions() > 0)
       std::printf("marked %d session(s) left open by a previous recorder as interrupted\n",
                   writer.recovered_sessions());

@@ -170,9 +170,14 @@ void Database::prepare_schema(const OpenOptions& options) {
                        "'); is the folder writable?");
   }
   detail::exec(db_, options.synchronous_full ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
-  // Many patients' sessions interleave: every session's index leaves stay hot in a 64 MiB cache, and
-  // checkpoints (the only fsyncs with synchronous=NORMAL) come every ~16 MiB of WAL, not every 4 MiB.
-  detail::exec(db_, "PRAGMA cache_size=-65536");
+  // The page cache's bound (OpenOptions::cache_mib; negative cache_size is KiB). Checkpoints (the
+  // only fsyncs with synchronous=NORMAL) come every ~16 MiB of WAL, not every 4 MiB.
+  if (options.cache_mib <= 0)
+    throw StoreError(path_.string() + ": expected a page cache of at least 1 MiB, got " +
+                     std::to_string(options.cache_mib) + " MiB");
+  detail::exec(
+      db_,
+      ("PRAGMA cache_size=-" + std::to_string(static_cast<long long>(options.cache_mib) * 1024)).c_str());
   detail::exec(db_, "PRAGMA wal_autocheckpoint=4000");
   if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) {
     migrate(detail::query_int(db_, "PRAGMA user_version"));

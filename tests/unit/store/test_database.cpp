@@ -245,5 +245,25 @@ TEST(StoreDatabase, refusion_adds_a_track_and_delete_removes_everything) {
   EXPECT_EQ(count_rows(db), 0);
 }
 
+// The page cache's bound is the writer's option (8 MiB by default, as one patient's recorder at
+// home; larger for a store of many patients), and a bound of nothing is refused.
+TEST(StoreDatabase, page_cache_is_bounded_by_the_option) {
+  TempDir dir;
+  const auto cache_kib = [](const Database& db) {
+    sqlite3_stmt* s = nullptr;
+    sqlite3_prepare_v2(db.handle(), "PRAGMA cache_size", -1, &s, nullptr);
+    const std::int64_t v = sqlite3_step(s) == SQLITE_ROW ? sqlite3_column_int64(s, 0) : 0;
+    sqlite3_finalize(s);
+    return v;
+  };
+  EXPECT_EQ(cache_kib(Database(dir.path / "home.db")), -8 * 1024);
+  OpenOptions many;
+  many.cache_mib = OpenOptions::kManyPatientsCacheMib;
+  EXPECT_EQ(cache_kib(Database(dir.path / "hospital.db", many)), -64 * 1024);
+  OpenOptions none;
+  none.cache_mib = 0;
+  EXPECT_THROW(Database(dir.path / "none.db", none), StoreError);
+}
+
 }  // namespace
 }  // namespace armtrack::store

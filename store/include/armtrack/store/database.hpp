@@ -52,6 +52,13 @@ struct OpenOptions {
   bool synchronous_full = false;                  ///< fsync every commit (power-loss safe) vs. WAL NORMAL
   int busy_timeout_ms = 5000;                     ///< wait this long for another connection's lock
   bool caller_holds_recorder_lock = false;        ///< recover open sessions even though FILE.lock is held
+  /// Bound of SQLite's page cache (PRAGMA cache_size), MiB: it fills up to this as the store grows
+  /// and is held for as long as the connection is open. One patient's recorder appends to a few
+  /// index leaves and needs little; a store many patients' sessions interleave in (a hospital
+  /// recorder of every partition) keeps each session's leaves hot in a larger one.
+  int cache_mib = kHomeCacheMib;
+  static constexpr int kHomeCacheMib = 8;
+  static constexpr int kManyPatientsCacheMib = 64;
 
   /// Looking at a store a recorder may be writing right now: the file must exist, nothing is
   /// written, no integrity check (it would read the whole file on every look).
