@@ -97,7 +97,8 @@ Database::Database(const fs::path& file, const OpenOptions& options) : path_(fil
     sqlite3_busy_timeout(db_, options.busy_timeout_ms);
     if (exists && !empty) check_existing(options);
     if (!options.read_only) prepare_schema(options);
-    if (!options.read_only && (options.caller_holds_recorder_lock || !RecorderLock::held_by_other(file)))
+    if (!options.read_only && options.recover_open_sessions &&
+        (options.caller_holds_recorder_lock || !RecorderLock::held_by_other(file)))
       recover_open_sessions();
   } catch (...) {
     sqlite3_close_v2(db_);
@@ -185,6 +186,7 @@ void Database::prepare_schema(const OpenOptions& options) {
   }
   detail::Transaction tx(db_);
   detail::exec(db_, detail::kSchemaSql);
+  detail::exec(db_, detail::kLinkSchemaSql);
   detail::exec(db_, ("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str());
   detail::exec(db_, ("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   tx.commit();
@@ -210,14 +212,16 @@ void migrate_2_to_3(sqlite3* db) {
   if (check != "ok")
     throw StoreError(detail::db_file(db) + ": migration to schema 3 left it inconsistent: " + check);
 }
+// Schema 3 -> 4: the link's bookkeeping tables (store/replication.hpp); no row is touched.
+void migrate_3_to_4(sqlite3* db) { detail::exec(db, detail::kLinkSchemaSql); }
 }  // namespace
 
 // Brings an older armtrack file up to kSchemaVersion, each step in its own transaction with its
 // version number, so that a failure leaves the file at the last complete step.
 void Database::migrate(std::int64_t from_version) {
   using Step = void (*)(sqlite3*);
-  static constexpr Step kSteps[] = {nullptr, migrate_1_to_2,
-                                    migrate_2_to_3};  // kSteps[v] goes from v to v + 1
+  static constexpr Step kSteps[] = {nullptr, migrate_1_to_2, migrate_2_to_3,
+                                    migrate_3_to_4};  // kSteps[v] goes from v to v + 1
   static_assert(std::size(kSteps) == kSchemaVersion, "one migration step per schema version");
   for (std::int64_t v = from_version; v < kSchemaVersion; ++v) {
     detail::Transaction tx(db_);
