@@ -34,6 +34,8 @@ BatchResult fuse_session(const std::vector<ImuMeasurement>& imu_in,
                          const Subject& subject, TrackerOptions options, bool smooth,
                          const SmoothOptions& smooth_options) {
   smooth = smooth && options.method != Method::kDeterministic;
+  options.lagged =
+      options.lagged && !smooth;  // the lagged track is causal up to its lag: not over smoothed input
   // Offline the orientation is smoothed over the whole session (both directions) before the
   // wrist is; causally the tracker filters it sample by sample.
   std::vector<ImuMeasurement> imu_smoothed;
@@ -59,6 +61,19 @@ BatchResult fuse_session(const std::vector<ImuMeasurement>& imu_in,
     }
     const double t_next = i + 1 < imu.size() ? imu[i + 1].t : 1e300;
     while (d < detections.size() && detections[d].t < t_next) tracker.feed_detection(detections[d++]);
+    if (options.lagged) {
+      auto lagged = tracker.take_lagged();
+      result.lagged.insert(result.lagged.end(), lagged.begin(), lagged.end());
+    }
+  }
+  if (options.lagged) {
+    tracker.finish_lagged();
+    auto lagged = tracker.take_lagged();
+    result.lagged.insert(result.lagged.end(), lagged.begin(), lagged.end());
+    if (const FixedLagSmoother* f = tracker.lagged()) {
+      result.lagged_stats = f->stats();
+      result.lagged_time_offset_s = f->time_offset_s();
+    }
   }
   result.stats = tracker.stats();
   result.time_offset_s = tracker.time_offset_s();

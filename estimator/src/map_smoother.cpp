@@ -3,6 +3,11 @@
 #include <armtrack/estimator/camera.hpp>
 #include <armtrack/estimator/inertial.hpp>
 #include <armtrack/estimator/map_smoother.hpp>
+#include <armtrack/estimator/residuals/diagonal_prior.hpp>
+#include <armtrack/estimator/residuals/inertial_residual.hpp>
+#include <armtrack/estimator/residuals/length_residual.hpp>
+#include <armtrack/estimator/residuals/orientation_process_residual.hpp>
+#include <armtrack/estimator/residuals/pixel_residual.hpp>
 
 #include <ceres/ceres.h>
 
@@ -12,165 +17,7 @@
 namespace armtrack::est {
 namespace {
 
-using Mat3 = Eigen::Matrix3d;
 using Vec3 = Eigen::Vector3d;
-
-Mat3 skew(const Vec3& w) {
-  Mat3 S;
-  S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return S;
-}
-
-// eq. (4-5) between samples k and k+1: r = W [p1 - p0 - v0 dt - a dt^2 / 2; v1 - v0 - a dt],
-// a = a_meas + b + f_W x eps0, W the inverse Cholesky factor of the white-acceleration noise.
-class InertialResidual : public ceres::SizedCostFunction<6, 6, 6, 3, 3> {
- public:
-  InertialResidual(double dt, const Vec3& a_meas, const Vec3& f_W, double q)
-      : dt_(dt), a_(a_meas), Sf_(skew(f_W)) {
-    Eigen::Matrix2d Q;
-    Q << q * dt * dt * dt / 3.0, q * dt * dt / 2.0, q * dt * dt / 2.0, q * dt;
-    const Eigen::Matrix2d L = Q.llt().matrixL();
-    W_ = L.inverse();
-  }
-  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    const Eigen::Map<const Vec3> p0(x[0]), v0(x[0] + 3), p1(x[1]), v1(x[1] + 3), e0(x[2]), b(x[3]);
-    const Vec3 a = a_ + b + Sf_ * e0;
-    const Vec3 dp = p1 - p0 - v0 * dt_ - 0.5 * a * dt_ * dt_;
-    const Vec3 dv = v1 - v0 - a * dt_;
-    Eigen::Map<Eigen::Matrix<double, 6, 1>> r(residuals);
-    r.head<3>() = W_(0, 0) * dp + W_(0, 1) * dv;
-    r.tail<3>() = W_(1, 0) * dp + W_(1, 1) * dv;
-    if (jacobians == nullptr) return true;
-    // Raw Jacobians of (dp, dv), then the whitening.
-    const Mat3 I = Mat3::Identity();
-    const double h = 0.5 * dt_ * dt_;
-    const auto whiten = [&](const Eigen::Matrix<double, 3, Eigen::Dynamic>& Jp,
-                            const Eigen::Matrix<double, 3, Eigen::Dynamic>& Jv, double* out) {
-      const long n = Jp.cols();
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(out, 6, n);
-      J.topRows<3>() = W_(0, 0) * Jp + W_(0, 1) * Jv;
-      J.bottomRows<3>() = W_(1, 0) * Jp + W_(1, 1) * Jv;
-    };
-    if (jacobians[0]) {
-      Eigen::Matrix<double, 3, 6> Jp, Jv;
-      Jp << -I, -dt_ * I;
-      Jv << Mat3::Zero(), -I;
-      whiten(Jp, Jv, jacobians[0]);
-    }
-    if (jacobians[1]) {
-      Eigen::Matrix<double, 3, 6> Jp, Jv;
-      Jp << I, Mat3::Zero();
-      Jv << Mat3::Zero(), I;
-      whiten(Jp, Jv, jacobians[1]);
-    }
-    if (jacobians[2]) whiten(-h * Sf_, -dt_ * Sf_, jacobians[2]);
-    if (jacobians[3]) whiten(-h * I, -dt_ * I, jacobians[3]);
-    return true;
-  }
-
- private:
-  double dt_;
-  Vec3 a_;
-  Mat3 Sf_;
-  Eigen::Matrix2d W_;
-};
-
-// Gauss-Markov orientation error: r = (eps1 - phi eps0) / (sigma sqrt(1 - phi^2)), per axis.
-class OrientationProcessResidual : public ceres::SizedCostFunction<3, 3, 3> {
- public:
-  OrientationProcessResidual(double phi, const Vec3& sigma) : phi_(phi), inv_(sigma.cwiseInverse()) {}
-  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    const Eigen::Map<const Vec3> e0(x[0]), e1(x[1]);
-    Eigen::Map<Vec3> r(residuals);
-    r = (e1 - phi_ * e0).cwiseProduct(inv_);
-    using J3 = Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
-    if (jacobians && jacobians[0]) J3{jacobians[0]} = -phi_ * inv_.asDiagonal().toDenseMatrix();
-    if (jacobians && jacobians[1]) J3{jacobians[1]} = inv_.asDiagonal().toDenseMatrix();
-    return true;
-  }
-
- private:
-  double phi_;
-  Vec3 inv_;
-};
-
-// eq. (24) in distance form at one sample: (|p - u + eps x u - s| - L1) / sigma.
-class LengthResidual : public ceres::SizedCostFunction<1, 6, 3> {
- public:
-  LengthResidual(const Vec3& u_W, const Vec3& s_W, double L1, double sigma)
-      : u_(u_W), s_(s_W), L1_(L1), inv_(1.0 / sigma) {}
-  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    const Eigen::Map<const Vec3> p(x[0]), e(x[1]);
-    const Vec3 d = p - u_ + e.cross(u_) - s_;
-    const double n = std::max(d.norm(), 1e-9);
-    residuals[0] = (n - L1_) * inv_;
-    if (jacobians == nullptr) return true;
-    const Eigen::RowVector3d g = d.transpose() / n * inv_;
-    if (jacobians[0]) {
-      Eigen::Map<Eigen::Matrix<double, 1, 6>> J(jacobians[0]);
-      J << g, 0.0, 0.0, 0.0;
-    }
-    if (jacobians[1]) Eigen::Map<Eigen::RowVector3d>{jacobians[1]} = -g * skew(u_);
-    return true;
-  }
-
- private:
-  Vec3 u_, s_;
-  double L1_, inv_;
-};
-
-// eq. (25) at exposure time stamp + td, inside the interval of sample k:
-// p_seen = p_k + v_k tau + a_k tau^2 / 2, tau = stamp + td - t_k.
-class PixelResidual : public ceres::SizedCostFunction<2, 6, 1> {
- public:
-  PixelResidual(const CameraModel& camera, const Eigen::Vector2d& uv, double sigma, double stamp_minus_tk,
-                const Vec3& a_k)
-      : camera_(camera), uv_(uv), inv_(1.0 / sigma), s_(stamp_minus_tk), a_(a_k) {}
-  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    const Eigen::Map<const Vec3> p(x[0]), v(x[0] + 3);
-    const double tau = s_ + x[1][0];
-    Eigen::Matrix<double, 2, 3> J;
-    const auto uv = project(camera_, p + v * tau + 0.5 * a_ * tau * tau, &J);
-    if (!uv) return false;
-    Eigen::Map<Eigen::Vector2d>{residuals} = (*uv - uv_) * inv_;
-    if (jacobians == nullptr) return true;
-    if (jacobians[0]) {
-      Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> Jx(jacobians[0]);
-      Jx << J * inv_, J * (tau * inv_);
-    }
-    if (jacobians[1]) Eigen::Map<Eigen::Vector2d>{jacobians[1]} = J * (v + a_ * tau) * inv_;
-    return true;
-  }
-
- private:
-  const CameraModel& camera_;
-  Eigen::Vector2d uv_;
-  double inv_, s_;
-  Vec3 a_;
-};
-
-// Zero-mean Gaussian prior on a block: r = (x - x0) / sigma.
-class DiagonalPrior : public ceres::CostFunction {
- public:
-  DiagonalPrior(const Eigen::VectorXd& x0, const Eigen::VectorXd& sigma)
-      : x0_(x0), inv_(sigma.cwiseInverse()) {
-    set_num_residuals(static_cast<int>(x0.size()));
-    mutable_parameter_block_sizes()->push_back(static_cast<int>(x0.size()));
-  }
-  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    const long n = x0_.size();
-    for (long i = 0; i < n; ++i) residuals[i] = (x[0][i] - x0_[i]) * inv_[i];
-    if (jacobians && jacobians[0]) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jacobians[0], n,
-                                                                                           n);
-      J = inv_.asDiagonal();
-    }
-    return true;
-  }
-
- private:
-  Eigen::VectorXd x0_, inv_;
-};
 
 struct Unknowns {
   std::vector<double> pv, eps;
@@ -229,17 +76,17 @@ MapSmootherResult map_smooth(const std::vector<ImuMeasurement>& imu, std::size_t
     for (std::size_t k = 0; k + 1 < n; ++k) {
       const double dt = imu[first_imu + k + 1].t - imu[first_imu + k].t;
       const Vec3 a_mean = 0.5 * (a_meas[k] + a_meas[k + 1]);  // linear between samples (see tracker_core.cpp)
-      problem.AddResidualBlock(new InertialResidual(dt, a_mean, a_mean - gravity_W(), q), nullptr, u.pv_at(k),
-                               u.pv_at(k + 1), u.eps_at(k), u.bias);
+      InertialIncrement inc;
+      inc.add(dt, a_mean, a_mean - gravity_W());
+      problem.AddResidualBlock(InertialResidual::Create(inc, q), nullptr, u.pv_at(k), u.pv_at(k + 1),
+                               u.eps_at(k), u.bias);
       if (ekf.estimate_orientation_error)
-        problem.AddResidualBlock(
-            new OrientationProcessResidual(std::exp(-dt / ekf.orient_tau_s),
-                                           sigma_e * std::sqrt(1.0 - std::exp(-2.0 * dt / ekf.orient_tau_s))),
-            nullptr, u.eps_at(k), u.eps_at(k + 1));
+        problem.AddResidualBlock(OrientationProcessResidual::Create(dt, ekf.orient_tau_s, sigma_e), nullptr,
+                                 u.eps_at(k), u.eps_at(k + 1));
     }
     for (std::size_t k = 0; k < n; ++k)
       problem.AddResidualBlock(
-          new LengthResidual(u_W[k], subject.p_shoulder_W, subject.upper_arm_length, sigma_c), nullptr,
+          LengthResidual::Create(u_W[k], subject.p_shoulder_W, subject.upper_arm_length, sigma_c), nullptr,
           u.pv_at(k), u.eps_at(k));
     const double gate = pass == 0 ? options.gate_px : std::min(options.gate_px, 6.0 * sigma_px);
     int pixels = 0;

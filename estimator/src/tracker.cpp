@@ -14,6 +14,11 @@ Tracker::Tracker(const CameraModel& camera, const Subject& subject, TrackerOptio
   if (options_.record_for_smoother) options_.history_s = 0.0;  // snapshots would copy the record
   if (options_.orientation.enabled) options_.ekf.orient_tau_s = options_.orientation.residual_tau_s;
   core_.deterministic = DeterministicSolver(options_.deterministic);
+  if (options_.lagged && options_.method != Method::kDeterministic) {
+    FixedLagOptions lag = options_.fixed_lag;
+    lag.time_offset_delay_s = options_.time_offset_delay_s;
+    lagged_.emplace(camera_, subject_, options_.ekf, lag);
+  }
 }
 
 void Tracker::initialize(Core& core, const PixelDetection& det, const Eigen::Quaterniond& q_W_B) {
@@ -132,6 +137,7 @@ std::optional<ArmEstimate> Tracker::feed_imu(const ImuMeasurement& raw) {
   if (core_.last_imu && raw.t <= core_.last_imu->t) return std::nullopt;
   ++stats_.imu_samples;
   const ImuMeasurement imu = orientation_filter_.correct(raw);
+  if (lagged_) lagged_->feed_imu(imu);
   auto estimate = process_imu(core_, imu);
   if (options_.history_s > 0.0) {
     snapshots_.push_back({imu.t, core_});
@@ -144,6 +150,7 @@ std::optional<ArmEstimate> Tracker::feed_imu(const ImuMeasurement& raw) {
 
 bool Tracker::feed_detection(const PixelDetection& detection) {
   ++stats_.detections;
+  if (lagged_) lagged_->feed_detection(detection);
   const double t_last = core_.last_imu ? core_.last_imu->t : -std::numeric_limits<double>::infinity();
   const auto by_time = [](const PixelDetection& a, const PixelDetection& b) { return a.t < b.t; };
   if (detection.t >= t_last) {  // in sequence: equal times count as after the IMU sample
@@ -203,6 +210,14 @@ bool Tracker::separate_td() const {
 double Tracker::time_offset_s() const {
   if (core_.td_ekf) return core_.td_ekf->time_offset_s();
   return core_.hyps.empty() ? 0.0 : core_.hyps[core_.best].ekf.time_offset_s();
+}
+
+std::vector<ArmEstimate> Tracker::take_lagged() {
+  return lagged_ ? lagged_->take() : std::vector<ArmEstimate>{};
+}
+
+void Tracker::finish_lagged() {
+  if (lagged_) lagged_->finish();
 }
 
 TrackerStats Tracker::stats() const {

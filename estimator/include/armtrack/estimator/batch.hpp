@@ -9,6 +9,9 @@ namespace armtrack::est {
 
 struct BatchResult {
   std::vector<ArmEstimate> estimates;  ///< one per IMU sample from the first usable detection on
+  std::vector<ArmEstimate> lagged;     ///< options.lagged: the fixed-lag track (fixed_lag.hpp), time order
+  FixedLagStats lagged_stats;          ///< its counters
+  double lagged_time_offset_s = 0.0;   ///< its final camera-IMU offset, s
   TrackerStats stats;
   double time_offset_s = 0.0;  ///< final camera-IMU offset estimate, s
 };
@@ -20,6 +23,7 @@ struct SmoothOptions {
 
 /// Fuses a session: inputs are merged by time (an IMU sample before a detection of the same time)
 /// and fed to a Tracker; with smooth, the filter's history is smoothed (not for kDeterministic).
+/// options.lagged (without smooth) also gives the fixed-lag track in BatchResult::lagged.
 BatchResult fuse_session(const std::vector<ImuMeasurement>& imu,
                          const std::vector<PixelDetection>& detections, const CameraModel& camera,
                          const Subject& subject, TrackerOptions options, bool smooth,

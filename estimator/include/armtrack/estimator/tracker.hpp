@@ -9,6 +9,7 @@
 // sequence measurement), so the result equals in-order processing; history_s bounds how far back.
 #include <armtrack/estimator/deterministic.hpp>
 #include <armtrack/estimator/ekf.hpp>
+#include <armtrack/estimator/fixed_lag.hpp>
 #include <armtrack/estimator/lm_refiner.hpp>
 #include <armtrack/estimator/orientation_filter.hpp>
 #include <armtrack/estimator/types.hpp>
@@ -54,6 +55,10 @@ struct TrackerOptions {
   bool record_for_smoother = false;  ///< keep every prediction/correction for the smoother (sets history_s 0)
   /// Gyro-aided orientation (orientation_filter.hpp) applied to every IMU sample before the filter.
   OrientationFilterOptions orientation;
+  /// Also run the fixed-lag smoother (fixed_lag.hpp) on the same inputs (not for kDeterministic):
+  /// take_lagged() gives its states, each L = fixed_lag.lag_s behind the data.
+  bool lagged = false;
+  FixedLagOptions fixed_lag;  ///< its settings
 };
 
 /// One node of the filter's history for the fixed-interval smoother: the prediction to time t and
@@ -94,6 +99,13 @@ class Tracker {
 
   /// Current camera-IMU time offset estimate, s (detections were seen at stamp + offset).
   double time_offset_s() const;
+
+  /// The lagged track (options.lagged): the states that became ready since the last call, oldest first.
+  std::vector<ArmEstimate> take_lagged();
+  /// End of the data: the lagged track's remaining states become ready (with less than L behind them).
+  void finish_lagged();
+  /// The fixed-lag smoother, or nullptr without options.lagged.
+  const FixedLagSmoother* lagged() const { return lagged_ ? &*lagged_ : nullptr; }
   TrackerStats stats() const;
   /// The filter history (options.record_for_smoother), one segment per (re)initialisation.
   std::vector<std::vector<FilterNode>> filter_segments() const;
@@ -145,7 +157,8 @@ class Tracker {
   TrackerOptions options_;
   TrackerStats stats_;
   Core core_;
-  OrientationFilter orientation_filter_;  ///< not rewound: every IMU sample passes it once, in order
+  OrientationFilter orientation_filter_;    ///< not rewound: every IMU sample passes it once, in order
+  std::optional<FixedLagSmoother> lagged_;  ///< not rewound either: it takes detections in any order
   struct Snapshot {
     double t;
     Core core;
