@@ -41,12 +41,16 @@ PACKAGES=(
   postgresql             # a real server for the portal's PostgreSQL tests (started by the tests)
   libzstd-dev            # MCAP chunk compression
   liblz4-dev             # MCAP chunk compression (the other codec viewers read)
+  zlib1g-dev             # CRC32 of MCAP records
+  sqlite3                # the npm reference checks read the store's rows with the sqlite3 shell
   clang-14               # libFuzzer targets (-fsanitize=fuzzer)
   libclang-rt-14-dev     # clang's sanitizer and fuzzer runtimes
   libfuzzer-14-dev       # libFuzzer
   chromium               # the portal's browser tests (driven by playwright-core from npm)
   nftables               # NAT router namespaces in the home-to-hospital test
   tcpdump                # checks that nothing crosses the emulated WAN in clear
+  strace                 # fault tests: EROFS injected into the recorder's writes
+  faketime               # fault tests: the wall clock stepped back for the live processes (libfaketime)
   ccache                 # optional compiler cache (used by tools/build.sh when present)
 )
 

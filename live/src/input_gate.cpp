@@ -1,6 +1,8 @@
 #include <armtrack/live/input_gate.hpp>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 
 namespace armtrack::live {
 
@@ -30,6 +32,21 @@ const char* reject_name(Reject r) {
   return "?";
 }
 
+int64_t ClockStepDetector::step(int64_t now_ns) {
+  return step(now_ns, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch())
+                          .count());
+}
+
+std::string ClockStepDetector::summary() const {
+  if (steps_ == 0) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "wall clock stepped back %.2f s (%llu step%s); samples kept in order",
+                static_cast<double>(total_ns_) * 1e-9, static_cast<unsigned long long>(steps_),
+                steps_ == 1 ? "" : "s");
+  return buf;
+}
+
 uint64_t RejectCounts::total() const {
   uint64_t n = 0;
   for (auto c : by_reason) n += c;
@@ -47,14 +64,21 @@ std::string RejectCounts::summary() const {
 }
 
 Reject InputGate::check_time(int64_t t_ns, int64_t now_ns) {
-  if (static_cast<double>(now_ns - t_ns) > options_.max_age_s * 1e9) return Reject::kTooOld;
-  if (static_cast<double>(t_ns - now_ns) > options_.max_future_s * 1e9) return Reject::kFromFuture;
+  // In doubles: a sample's time may be anything (INT64_MIN from a rogue writer), and the integer
+  // difference would overflow. Rounding to ~256 ns at today's epoch does not matter here.
+  const double age_ns = static_cast<double>(now_ns) - static_cast<double>(t_ns);
+  if (age_ns > options_.max_age_s * 1e9) return Reject::kTooOld;
+  if (-age_ns > options_.max_future_s * 1e9) return Reject::kFromFuture;
   if (t_ns <= last_t_ns_) return Reject::kOutOfOrder;
   return Reject::kNone;
 }
 
-Reject InputGate::finish(Reject r, int64_t t_ns) {
-  if (r == Reject::kNone)
+Reject InputGate::finish(Reject r, int64_t t_ns, int64_t now_ns) {
+  // A sample accepted although well ahead of `now` (a wide max_future, a sample stamped just before
+  // the wall clock stepped back) does not move the order check: it must not make the samples of
+  // the next seconds "out of order".
+  if (r == Reject::kNone && !(now_ns != INT64_MIN && static_cast<double>(t_ns) - static_cast<double>(now_ns) >
+                                                         static_cast<double>(ClockStepDetector::kMinStepNs)))
     last_t_ns_ = t_ns;
   else
     counts_.count(r);
@@ -70,13 +94,13 @@ Reject InputGate::check(const armtrack_msg_ImuSample& s, int64_t now_ns, int64_t
   if (!ok) return finish(Reject::kNotFinite, s.t_meas_ns);
   const double qn = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
   if (std::abs(qn - 1.0) > 0.01) return finish(Reject::kNotFinite, s.t_meas_ns);
-  return finish(check_time(s.t_meas_ns, now_ns), s.t_meas_ns);
+  return finish(check_time(s.t_meas_ns, now_ns), s.t_meas_ns, now_ns);
 }
 
 Reject InputGate::check(const armtrack_msg_Detection& d, int64_t now_ns) {
   if (d.state == armtrack_msg_DETECTION_OK && !(std::isfinite(d.u_px) && std::isfinite(d.v_px)))
     return finish(Reject::kNotFinite, d.t_exposure_ns);
-  return finish(check_time(d.t_exposure_ns, now_ns), d.t_exposure_ns);
+  return finish(check_time(d.t_exposure_ns, now_ns), d.t_exposure_ns, now_ns);
 }
 
 }  // namespace armtrack::live

@@ -28,6 +28,36 @@ struct RejectCounts {
   std::string summary() const;
 };
 
+/// Notices the wall clock stepping back (NTP, a manual change): `now` behind where the previous
+/// call's wall time plus the steady (monotonic) time elapsed since puts it, by more than kMinStepNs.
+/// The steady clock makes the step exact, not "less the time between two samples". A forward step
+/// needs nothing: the stamps move forward with it.
+class ClockStepDetector {
+ public:
+  static constexpr int64_t kMinStepNs = 500'000'000;
+  /// The step back since the previous call, ns (0 when none); `steady_ns` from a monotonic clock.
+  int64_t step(int64_t now_ns, int64_t steady_ns) {
+    const int64_t expected = last_ns_ + (steady_ns - last_steady_ns_);
+    const int64_t back = last_ns_ > 0 && now_ns < expected - kMinStepNs ? expected - now_ns : 0;
+    last_ns_ = now_ns;
+    last_steady_ns_ = steady_ns;
+    if (back > 0) ++steps_, total_ns_ += back;
+    return back;
+  }
+  /// step() with the steady clock of this process.
+  int64_t step(int64_t now_ns);
+  uint64_t steps() const { return steps_; }
+  int64_t total_ns() const { return total_ns_; }  ///< all steps back together
+  /// "wall clock stepped back 2.00 s (1 step)", or "" when it never did.
+  std::string summary() const;
+
+ private:
+  int64_t last_ns_ = 0;
+  int64_t last_steady_ns_ = 0;
+  uint64_t steps_ = 0;
+  int64_t total_ns_ = 0;
+};
+
 /// Checks one stream's samples: time must increase strictly, every number be finite, the
 /// measurement time lie within [now - max_age, now + max_future].
 class InputGate {
@@ -39,10 +69,15 @@ class InputGate {
   const RejectCounts& counts() const { return counts_; }
   /// Forgets the last accepted time (a new session starts a new stream).
   void reset_order() { last_t_ns_ = INT64_MIN; }
+  /// The wall clock stepped back by `step_ns` (an NTP step): samples stamped after it are earlier
+  /// than those before, and are still in order. The order check continues from the stepped time.
+  void rebase(int64_t step_ns) {
+    if (last_t_ns_ != INT64_MIN) last_t_ns_ -= step_ns;
+  }
 
  private:
   Reject check_time(int64_t t_ns, int64_t now_ns);
-  Reject finish(Reject r, int64_t t_ns);
+  Reject finish(Reject r, int64_t t_ns, int64_t now_ns = INT64_MIN);
   GateOptions options_;
   int64_t last_t_ns_ = INT64_MIN;
   RejectCounts counts_;
