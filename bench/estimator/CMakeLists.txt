@@ -1,4 +1,4 @@
-add_executable(armtrack-bench-estimator main.cpp metrics.cpp)
+add_executable(armtrack-bench-estimator main.cpp metrics.cpp lagged.cpp)
 target_link_libraries(armtrack-bench-estimator PRIVATE armtrack_estimator armtrack_io armtrack_live)
 armtrack_warnings(armtrack-bench-estimator)
 add_executable(armtrack-bench-estimator-diag diag.cpp)

@@ -2,6 +2,7 @@
 // (Tao, Hu, Zhou 2007, Tables 1-2: 3D RMSE from the per-axis mean/std, sqrt(sum(mean^2 + std^2))).
 // Sessions come from the simulator library behind `armtrack sim` (io::simulate), 30 s each by
 // default. Exits 1 when a target is missed.
+#include "lagged.hpp"
 #include "metrics.hpp"
 
 #include <armtrack/estimator/batch.hpp>
@@ -129,6 +130,9 @@ void speed(double minutes) {
 int main(int argc, char** argv) {
   double duration = 30.0;
   std::string pattern;
+  double lag = 0.5;
+  int64_t lag_seeds = 5;
+  bool lag_only = false;
   live::Options opts("armtrack-bench-estimator",
                      "Sim sessions at the issue's noise, fused by every method; prints the table and exits 1 "
                      "when a target is missed. Error analysis (camera-frame axes, conditioning bins, "
@@ -136,6 +140,9 @@ int main(int argc, char** argv) {
   opts.add("duration", duration, "seconds per sim session (also the positional DURATION_S)");
   opts.add("pattern", pattern,
            "circle, rectangle or reach: that forearm pattern only (no flexion, no speed test); empty = all");
+  opts.add("lag", lag, "the fixed-lag track's L, s (its block: seeds x circle/rectangle/reach)");
+  opts.add("lag-seeds", lag_seeds, "seeds per pattern in the fixed-lag block (0: no block)");
+  opts.add("lag-only", lag_only, "only the fixed-lag block");
   opts.allow_positionals("[DURATION_S]");
   if (const auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
@@ -172,6 +179,11 @@ int main(int argc, char** argv) {
     patterns = {*p};
     flexion = false;
   }
+  if (lag_only) {
+    const int missed = bench::lagged_block(static_cast<int>(lag_seeds), duration, lag);
+    std::printf("%d target(s) missed\n", missed);
+    return missed == 0 ? 0 : 1;
+  }
   std::printf(
       "armtrack-bench-estimator: sim sessions at the issue's noise; errors in cm after the first second\n");
   std::printf("  %-30s %7s %7s %7s %7s %5s  %-16s %s\n", "method", "wrist", "p99", "elbow", "p99", "miss",
@@ -192,6 +204,7 @@ int main(int argc, char** argv) {
   std::printf("    target elbow <= 1.5, wrist <= 4.0%s\n", ok ? "" : "  MISSED");
   g_missed += ok ? 0 : 1;
   speed(10.0);
+  if (lag_seeds > 0) g_missed += bench::lagged_block(static_cast<int>(lag_seeds), duration, lag);
   std::printf("%d target(s) missed\n", g_missed);
   return g_missed == 0 ? 0 : 1;
 }

@@ -223,49 +223,28 @@ void FixedLagSmoother::Impl::step() {
   }
 }
 
-static const bool kDbg = std::getenv("LAGDBG") != nullptr;  // DEBUG (temporary)
 void FixedLagSmoother::Impl::settle() {
   if (hyps.size() < 2) return;
-  if (kDbg)
-    std::fprintf(stderr, "settle t %.2f q %.2f out %.2f costA %.2f costB %.2f\n", last->t, t_question, t_out,
-                 hyps[0].cost, hyps[1].cost);
   const Hypothesis &a = hyps[0], &b = hyps[1];
   double separation = 0.0;
   for (std::size_t j = 0; j < data.size(); ++j)
     if (data[j].node.t >= t_question)
       separation = std::max(separation, (a.x[j].head<3>() - b.x[j].head<3>()).norm());
   const double delta = b.cost - a.cost;  // > 0: the followed root is the likelier
-  const bool given_out = t_out >= t_question;
-  const auto keep_followed = [&] {
-    hyps.pop_back();
-    t_passage = t_question;
-  };
-  const auto follow_other = [&](bool keep_both) {
-    std::swap(hyps[0], hyps[1]);
-    if (!keep_both) {
-      hyps.pop_back();
-      t_passage = t_question;
-    }
-  };
-  if (separation < o.merge_distance_m) return hyps.pop_back();  // one root after all: may be tried again
-  if (delta > o.decision_margin) return keep_followed();
-  if (!given_out) {
-    if (delta < -o.decision_margin || (delta < 0.0 && last->t - t_question > o.max_undecided_s)) {
-      ++stats.switched;
-      return follow_other(false);
-    }
-    // The output is about to reach the passage undecided: follow the likelier from here on.
-    if (last->t - o.lag_s >= t_question && delta < 0.0) {
-      ++stats.switched;
-      follow_other(true);
-    }
+  if (separation < o.merge_distance_m) {
+    hyps.pop_back();  // one root after all: the passage may be tried again
     return;
   }
-  if (delta < -o.switch_margin) {
-    ++stats.jumps;
-    return follow_other(false);
+  const bool timeout = last->t - t_question > o.max_undecided_s;
+  if (delta > o.decision_margin || (timeout && delta >= 0.0)) {
+    hyps.pop_back();
+    t_passage = t_question;
+  } else if (delta < -o.decision_margin || timeout) {
+    std::swap(hyps[0], hyps[1]);
+    hyps.pop_back();
+    t_passage = t_question;
+    ++stats.switched;
   }
-  if (last->t - t_question > o.max_undecided_s) keep_followed();
 }
 
 void FixedLagSmoother::Impl::spawn_mirror() {
@@ -278,11 +257,6 @@ void FixedLagSmoother::Impl::spawn_mirror() {
   // Only once the roots are far enough apart to be two local minima of the window's cost (the length
   // residual's barrier between them grows as c^2 / (2 L1)), and more so than at a try that merged.
   const double separation = 2.0 * std::abs(c[n - 1]);
-  if (kDbg && last->t > 4.0 && last->t < 5.6) {
-    std::fprintf(stderr, "c t %.2f:", last->t);
-    for (std::size_t j = 0; j < n; ++j) std::fprintf(stderr, " %.0f", 100 * c[j]);
-    std::fprintf(stderr, "\n");
-  }
   if (separation < o.spawn_separation_m) return;
   // The passage: the newest node where the elbow came nearest its tangent point (a local minimum of
   // |c| below tangent_m) since the last question closed.
@@ -311,9 +285,6 @@ void FixedLagSmoother::Impl::spawn_mirror() {
   t_question = t_tried = data[m].node.t;
   tried_separation = separation;
   solve(b, 3 * o.max_iterations);
-  if (kDbg)
-    std::fprintf(stderr, "spawn t %.2f passage %.2f c_new %.3f costA %.2f costB %.2f\n", last->t, t_question,
-                 c[n - 1], a.cost, b.cost);
   hyps.push_back(std::move(b));
   ++stats.spawned;
 }
@@ -367,7 +338,8 @@ ArmEstimate FixedLagSmoother::Impl::describe(std::size_t j, const Sample& s) {
   e.cov_wrist_W = C.topLeftCorner<3, 3>();
   e.cov_elbow_W = elbow_covariance(subject, s.q_W_B, P, ekf);
   if (hyps.size() == 2 && s.t >= t_question) {
-    // Undecided: the covariances are the two roots' mixture second moments about the followed one.
+    // Undecided: the two roots' mixture (weights exp(-cost)) and its second moments, so that the
+    // covariance spans both roots.
     Hypothesis& b = hyps[1];
     const double wb = 1.0 / (1.0 + std::exp(b.cost - a.cost));
     const ArmEstimate eb = estimate_at(b, j, s);
@@ -375,10 +347,17 @@ ArmEstimate FixedLagSmoother::Impl::describe(std::size_t j, const Sample& s) {
     StateMatrix Pb = StateMatrix::Zero();
     for (int r = 0; r < kNodeDim; ++r)
       for (int c = 0; c < kNodeDim; ++c) Pb(idx[r], idx[c]) = Cb(r, c);
-    const Eigen::Vector3d dw = eb.p_wrist_W - e.p_wrist_W, de = eb.p_elbow_W - e.p_elbow_W;
-    e.cov_wrist_W = (1.0 - wb) * e.cov_wrist_W + wb * (Cb.topLeftCorner<3, 3>() + dw * dw.transpose());
-    e.cov_elbow_W =
-        (1.0 - wb) * e.cov_elbow_W + wb * (elbow_covariance(subject, s.q_W_B, Pb, ekf) + de * de.transpose());
+    // The position stays the followed root's (a blend would be a pose of neither root, and off the
+    // truth by wb x their separation on exact data), the covariance is the mixture's about it.
+    const ArmEstimate ea = e;
+    const auto moment = [&](const Eigen::Vector3d& m, const Eigen::Vector3d& pa, const Eigen::Matrix3d& Ca,
+                            const Eigen::Vector3d& pb, const Eigen::Matrix3d& Cbb) -> Eigen::Matrix3d {
+      const Eigen::Vector3d da = pa - m, db = pb - m;
+      return (1.0 - wb) * (Ca + da * da.transpose()) + wb * (Cbb + db * db.transpose());
+    };
+    e.cov_wrist_W = moment(e.p_wrist_W, ea.p_wrist_W, ea.cov_wrist_W, eb.p_wrist_W, Cb.topLeftCorner<3, 3>());
+    e.cov_elbow_W = moment(e.p_elbow_W, ea.p_elbow_W, ea.cov_elbow_W, eb.p_elbow_W,
+                           elbow_covariance(subject, s.q_W_B, Pb, ekf));
     e.ambiguous = true;
   }
   e.angles = joint_angles(subject, e.p_shoulder_W, e.p_elbow_W, e.p_wrist_W);

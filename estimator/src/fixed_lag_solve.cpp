@@ -9,7 +9,6 @@
 
 #include "fixed_lag_impl.hpp"
 
-static const bool kDbgIt = std::getenv("LAGIT") != nullptr;
 namespace armtrack::est {
 namespace {
 using namespace detail;
@@ -262,7 +261,6 @@ double FixedLagSmoother::Impl::minimise(Hypothesis& h, int max_iterations) {
     for (const NodeVec& d : dx) step = std::max(step, d.head<3>().lpNorm<Eigen::Infinity>());
     const double gain = c - c_new;
     c = linearize(h);
-    if (kDbgIt) std::fprintf(stderr, "it %d gain %.5f step %.6f lambda %.1e\n", it, gain, step, lambda);
     if (gain < 1e-3 || step < 1e-5) break;  // converged: less than 0.001 of cost, or 10 um
   }
   return c;

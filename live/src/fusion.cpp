@@ -3,6 +3,7 @@
 #include <armtrack/live/session.hpp>
 #include <armtrack/qos/profiles.hpp>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace armtrack::live {
@@ -39,10 +40,46 @@ void PatientFusion::make_tracker() {
                                                                          : est::Method::kEkfLm);
   t.history_s = options_.history_s;
   t.orientation.enabled = options_.gyro_aided_orientation;
+  t.lagged = options_.lag_s >= 0.0 && t.method != est::Method::kDeterministic;
+  t.fixed_lag.lag_s = std::max(options_.lag_s, 0.0);
   tracker_ = std::make_unique<est::Tracker>(to_est(session_->camera), subject, t);
 }
 
+void PatientFusion::end_tracker() {
+  if (tracker_) {
+    tracker_->finish_lagged();
+    collect_lagged();
+  }
+  tracker_.reset();
+  fed_.clear();
+}
+
+void PatientFusion::collect_lagged() {
+  for (const est::ArmEstimate& e : tracker_->take_lagged()) {
+    // The smoother gives each fed sample at most once, in order: drop the stamps of those it skipped.
+    while (!fed_.empty() && fed_.front().t < e.t - 1e-9) fed_.pop_front();
+    if (fed_.empty()) break;
+    const FedImu f = fed_.front();
+    fed_.pop_front();
+    armtrack_msg_ArmState out = to_msg(e, armtrack_msg_TRACK_LAGGED, tracker_->options().fixed_lag.lag_s);
+    set_text(out.patient_id, patient_);
+    set_text(out.session_id, session_ ? session_->session_id : "");
+    out.sequence_number = lagged_sequence_++;
+    out.t_meas_ns = f.t_meas_ns;
+    out.t_input_source_ns = f.source_ts_ns;
+    if (session_ && session_->playback) out.flags |= armtrack_msg_ARM_PLAYBACK;
+    lagged_out_.push_back(out);
+  }
+}
+
+std::vector<armtrack_msg_ArmState> PatientFusion::take_lagged() {
+  std::vector<armtrack_msg_ArmState> out;
+  out.swap(lagged_out_);
+  return out;
+}
+
 void PatientFusion::open(const armtrack_msg_SessionInfo& info) {
+  end_tracker();
   session_ = info;
   make_tracker();
   imu_gate_.reset_order();
@@ -54,8 +91,8 @@ bool PatientFusion::on_session(const armtrack_msg_SessionInfo& info) {
   const std::string id = info.session_id;
   if (info.state == armtrack_msg_SESSION_CLOSED) {
     if (!session_ || id != session_->session_id) return false;
+    end_tracker();
     session_.reset();
-    tracker_.reset();
     return true;
   }
   if (const std::string why = session_problem(info); !why.empty()) {
@@ -79,8 +116,8 @@ bool PatientFusion::on_session(const armtrack_msg_SessionInfo& info) {
 
 bool PatientFusion::on_session_gone(const std::string& session_id) {
   if (!session_ || session_id != session_->session_id) return false;
+  end_tracker();
   session_.reset();
-  tracker_.reset();
   return true;
 }
 
@@ -100,7 +137,15 @@ std::optional<armtrack_msg_ArmState> PatientFusion::on_imu(const armtrack_msg_Im
   imu_in_.latency_us.add(static_cast<double>(now_s - s.t_meas_ns) * 1e-3);
   // After a step back of the wall clock the stamps are earlier by the step: the estimator's time
   // base moves back with them (t = t_meas - (t_start - steps)), so that its time keeps running.
-  const auto estimate = tracker_->feed_imu(to_est(s, TimeBase{session_->t_start_ns - clock_.total_ns()}));
+  const est::ImuMeasurement imu = to_est(s, TimeBase{session_->t_start_ns - clock_.total_ns()});
+  const auto estimate = tracker_->feed_imu(imu);
+  if (tracker_->lagged()) {
+    fed_.push_back({imu.t, s.t_meas_ns, source_ts_ns});
+    // Bounded without a fix too (the smoother gives nothing then): no state is older than its window.
+    const est::FixedLagOptions& lag = tracker_->options().fixed_lag;
+    while (fed_.back().t - fed_.front().t > lag.lag_s + lag.window_s + 2.0) fed_.pop_front();
+    collect_lagged();
+  }
   if (!estimate) return std::nullopt;
   armtrack_msg_ArmState out = to_msg(*estimate);
   set_text(out.patient_id, patient_);
@@ -153,6 +198,7 @@ void PatientFusion::on_detection(const armtrack_msg_Detection& d, int64_t now_ns
   // until its own re-initialisation. States keep their sequence; the gap is in the flags.
   const double missing_s = static_cast<double>(now_ns - last_det_wall_ns_) * 1e-9;
   if (last_det_wall_ns_ > 0 && options_.reacquire_after_s > 0 && missing_s > options_.reacquire_after_s) {
+    end_tracker();
     make_tracker();
     ++reacquisitions_;
   }

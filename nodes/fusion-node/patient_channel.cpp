@@ -19,6 +19,7 @@ PatientChannel::PatientChannel(const dds::Participant& p, const Topics& topics, 
       det_cond_(det_reader_),
       imu_cond_(imu_reader_),
       arm_writer_(qos::make_writer(pub_, topics.arm_state)),
+      lagged_writer_(qos::make_writer(pub_, topics.arm_state_lagged, qos::Stream::kArmStateLagged)),
       health_writer_(qos::make_writer(pub_, topics.health)),
       fusion_(patient, options) {
   if (receive == Receive::kWaitset) {
@@ -59,7 +60,7 @@ void PatientChannel::service() {
   const std::lock_guard lock(mutex_);
   take_sessions();
   take_detections();
-  take_imu();
+  take_imu();  // publishes the lagged states, those of a tracker ended by the session or a detection too
 }
 
 void PatientChannel::service(dds_entity_t reader) {
@@ -72,6 +73,7 @@ void PatientChannel::service(dds_entity_t reader) {
     take_detections();
   else
     take_sessions();
+  publish_lagged();  // what a tracker ended (session closed, reacquisition) still held
 }
 
 void PatientChannel::take_sessions() {
@@ -112,6 +114,11 @@ void PatientChannel::take_imu() {
     arm_writer_.write(*state, t_pub);
     fusion_.on_published(*state, t_pub);
   }
+  publish_lagged();
+}
+
+void PatientChannel::publish_lagged() {
+  for (const auto& state : fusion_.take_lagged()) lagged_writer_.write(state, dds::now_ns());
 }
 
 namespace {

@@ -1,6 +1,7 @@
 #pragma once
 // The DDS side of one patient in the fusion node: readers of ImuSample, Detection and SessionInfo
-// and writers of ArmState and NodeHealth on the patient's partition, around a live::PatientFusion.
+// and writers of ArmState (causal and lagged) and NodeHealth on the patient's partition, around a
+// live::PatientFusion.
 #include <armtrack/dds/listener.hpp>
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/live/fusion.hpp>
@@ -21,11 +22,13 @@ struct Topics {
         detection(qos::make_topic<armtrack_msg_Detection>(p)),
         session(qos::make_topic<armtrack_msg_SessionInfo>(p)),
         arm_state(qos::make_topic<armtrack_msg_ArmState>(p)),
+        arm_state_lagged(qos::make_topic<armtrack_msg_ArmState>(p, qos::Stream::kArmStateLagged)),
         health(qos::make_topic<armtrack_msg_NodeHealth>(p)) {}
   dds::Topic<armtrack_msg_ImuSample> imu;
   dds::Topic<armtrack_msg_Detection> detection;
   dds::Topic<armtrack_msg_SessionInfo> session;
   dds::Topic<armtrack_msg_ArmState> arm_state;
+  dds::Topic<armtrack_msg_ArmState> arm_state_lagged;  ///< the fixed-lag track (issue #16)
   dds::Topic<armtrack_msg_NodeHealth> health;
 };
 
@@ -62,6 +65,7 @@ class PatientChannel {
   void take_sessions();
   void take_detections();
   void take_imu();
+  void publish_lagged();
 
   std::string patient_;
   std::mutex mutex_;  // the listener callbacks (one per reader, any receive thread) and the node's thread
@@ -72,6 +76,7 @@ class PatientChannel {
   dds::Reader<armtrack_msg_ImuSample> imu_reader_;
   dds::ReadCondition session_cond_, det_cond_, imu_cond_;
   dds::Writer<armtrack_msg_ArmState> arm_writer_;
+  dds::Writer<armtrack_msg_ArmState> lagged_writer_;
   dds::Writer<armtrack_msg_NodeHealth> health_writer_;
   live::PatientFusion fusion_;
   std::vector<dds::Sample<armtrack_msg_SessionInfo>> sessions_;

@@ -21,6 +21,7 @@
 #include <map>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "convert.hpp"
 
@@ -88,11 +89,13 @@ class Recorder {
         t_imu_(qos::make_topic<armtrack_msg_ImuSample>(participant_)),
         t_det_(qos::make_topic<armtrack_msg_Detection>(participant_)),
         t_arm_(qos::make_topic<armtrack_msg_ArmState>(participant_)),
+        t_lagged_(qos::make_topic<armtrack_msg_ArmState>(participant_, qos::Stream::kArmStateLagged)),
         t_health_(qos::make_topic<armtrack_msg_NodeHealth>(participant_)),
         r_info_(qos::make_reader(sub_, t_info_)),
         r_imu_(qos::make_reader(sub_, t_imu_)),
         r_det_(qos::make_reader(sub_, t_det_)),
         r_arm_(qos::make_reader(sub_, t_arm_)),
+        r_lagged_(qos::make_reader(sub_, t_lagged_, qos::Stream::kArmStateLagged)),
         r_health_(qos::make_reader(sub_, t_health_)) {}
 
   void poll() {
@@ -100,6 +103,7 @@ class Recorder {
     take(r_imu_, imu_);
     take(r_det_, det_);
     take(r_arm_, arm_);
+    take(r_lagged_, lagged_, true);
     take_health();
   }
   std::uint64_t unknown() const { return unknown_; }
@@ -137,8 +141,9 @@ class Recorder {
     }
   }
 
+  // lagged: ArmStates of the fixed-lag track, into the session's store track "lagged".
   template <class T>
-  void take(dds::Reader<T>& reader, std::vector<dds::Sample<T>>& got) {
+  void take(dds::Reader<T>& reader, std::vector<dds::Sample<T>>& got, bool lagged = false) {
     while (reader.take(got, 256) > 0) {
       const std::int64_t t_recv = now_ns();
       for (const auto& s : got) {
@@ -148,8 +153,15 @@ class Recorder {
           ++unknown_;
           continue;
         }
-        if (!admit(*key, s.data, t_recv)) continue;                 // refused by the gate, counted there
-        writer_.append(*key, recorder::to_record(s.data, t_recv));  // a full queue: counted as dropped
+        if (!admit(*key, s.data, t_recv)) continue;  // refused by the gate, counted there
+        // A full queue: counted as dropped.
+        if constexpr (std::is_same_v<T, armtrack_msg_ArmState>) {
+          if (lagged) {
+            writer_.append_lagged(*key, recorder::to_record(s.data, t_recv), s.data.lag_s);
+            continue;
+          }
+        }
+        writer_.append(*key, recorder::to_record(s.data, t_recv));
       }
       got.clear();
     }
@@ -215,15 +227,17 @@ class Recorder {
   dds::Topic<armtrack_msg_ImuSample> t_imu_;
   dds::Topic<armtrack_msg_Detection> t_det_;
   dds::Topic<armtrack_msg_ArmState> t_arm_;
+  dds::Topic<armtrack_msg_ArmState> t_lagged_;  // the fixed-lag track (issue #16)
   dds::Topic<armtrack_msg_NodeHealth> t_health_;
   dds::Reader<armtrack_msg_SessionInfo> r_info_;
   dds::Reader<armtrack_msg_ImuSample> r_imu_;
   dds::Reader<armtrack_msg_Detection> r_det_;
   dds::Reader<armtrack_msg_ArmState> r_arm_;
+  dds::Reader<armtrack_msg_ArmState> r_lagged_;
   dds::Reader<armtrack_msg_NodeHealth> r_health_;
   std::vector<dds::Sample<armtrack_msg_ImuSample>> imu_;
   std::vector<dds::Sample<armtrack_msg_Detection>> det_;
-  std::vector<dds::Sample<armtrack_msg_ArmState>> arm_;
+  std::vector<dds::Sample<armtrack_msg_ArmState>> arm_, lagged_;
   std::map<std::string, store::SessionKey> open_by_patient_;
   std::uint64_t unknown_ = 0;
   std::map<store::SessionKey, Gates> gates_;

@@ -34,6 +34,11 @@ const Profile kProfiles[] = {
      "1 Hz status: best effort (the next report supersedes a lost one), depth 1 per node and topic, "
      "deadline 3 report periods",
      1.0, false, 1, seconds(3), seconds(5), false, 1024, milliseconds(0)},
+    {"arm_state_lagged", "armtrack/arm_state_lagged",
+     "100 Hz fixed-lag track (each state L behind the data, lag_s): arm_state's choices; it starts L "
+     "after the causal track and in bursts of one camera frame (4 states every 40 ms), hence "
+     "deadline 10 periods",
+     100.0, true, 200, milliseconds(100), seconds(1), false, 64, milliseconds(10)},
 };
 
 void set_common(dds_qos_t* q, const Profile& p) {

@@ -122,7 +122,12 @@ std::vector<TrackRow> Database::tracks(SessionKey key) const {
 std::optional<TrackRow> Database::track(SessionKey key, const std::string& name) const {
   auto all = tracks(key);
   if (all.empty()) return std::nullopt;
-  if (name.empty()) return all.back();
+  if (name.empty()) {
+    // The newest re-fusion, else "live": the fixed-lag track is there for whoever names it.
+    for (auto it = all.rbegin(); it != all.rend(); ++it)
+      if (it->name != "lagged") return *it;
+    return all.back();
+  }
   for (auto& t : all)
     if (t.name == name) return t;
   return std::nullopt;

@@ -3,6 +3,7 @@
 #include <armtrack/store/session_writer.hpp>
 
 #include <cstdio>
+#include <set>
 
 #include "rows.hpp"
 #include "schema.hpp"
@@ -88,30 +89,34 @@ SessionKey SessionWriter::open_session(const SessionMeta& meta) {
   std::unique_lock lk(mutex_);
   const auto name = std::make_pair(meta.patient_id, meta.session_id);
   SessionKey key = 0;
-  std::int64_t track = 0;
+  std::int64_t track = 0, lagged = 0;
   if (auto it = by_name_.find(name); it != by_name_.end()) {
     key = it->second;
     if (sessions_[key].open) return key;  // SessionInfo repeated (durable, re-delivered)
     track = sessions_[key].track;
+    lagged = sessions_[key].lagged_track;
   } else {
     // A session recorded before this writer started (recorder restarted mid-session) keeps its key.
     // Only the writer thread writes, under the recorder lock, so reading here is safe.
     detail::Statement s(db_.handle(),
                         "SELECT s.id, (SELECT min(k.id) FROM arm_tracks k WHERE k.session = s.id "
-                        "AND k.name = 'live') FROM sessions s WHERE patient_id = ? AND session_id = ?");
+                        "AND k.name = 'live'), (SELECT min(k.id) FROM arm_tracks k WHERE k.session = s.id "
+                        "AND k.name = 'lagged') FROM sessions s WHERE patient_id = ? AND session_id = ?");
     s.bind(1, meta.patient_id).bind(2, meta.session_id);
     if (s.step()) {
       key = s.i64(0);
       track = s.is_null(1) ? 0 : s.i64(1);
+      lagged = s.is_null(2) ? 0 : s.i64(2);
     } else {
       key = next_key_++;
     }
     by_name_[name] = key;
   }
   if (track == 0) track = next_track_++;
-  sessions_[key] = Live{track, true};
+  if (lagged == 0) lagged = next_track_++;
+  sessions_[key] = Live{track, lagged, true};
   if (pending_.empty()) first_pending_ = Clock::now();
-  pending_.push_back(Item{key, OpenEvent{meta, track}});
+  pending_.push_back(Item{key, OpenEvent{meta, track, lagged}});
   ++items_pushed_;
   wake_.notify_one();
   return key;
@@ -170,6 +175,9 @@ bool SessionWriter::push(SessionKey key, R&& r) {
 bool SessionWriter::append(SessionKey key, const ImuRecord& r) { return push(key, r); }
 bool SessionWriter::append(SessionKey key, const DetectionRecord& r) { return push(key, r); }
 bool SessionWriter::append(SessionKey key, const ArmStateRecord& r) { return push(key, r); }
+bool SessionWriter::append_lagged(SessionKey key, const ArmStateRecord& r, double lag_s) {
+  return push(key, LaggedState{r, lag_s});
+}
 bool SessionWriter::append(SessionKey key, const HealthRecord& r) { return push(key, r); }
 
 void SessionWriter::flush() {
@@ -237,8 +245,10 @@ void SessionWriter::run() {
     const std::size_t samples = pending_samples_;
     pending_samples_ = 0;
     tracks_.clear();
+    lagged_tracks_.clear();
     lost_.clear();
-    for (const auto& [key, live] : sessions_) tracks_[key] = live.track, lost_[key] = live.lost;
+    for (const auto& [key, live] : sessions_)
+      tracks_[key] = live.track, lagged_tracks_[key] = live.lagged_track, lost_[key] = live.lost;
     space_.notify_all();
     lk.unlock();
 
@@ -314,6 +324,7 @@ void SessionWriter::write_batch(std::vector<Item>& batch) {
   detail::Statement imu(db, detail::kInsertImu), det(db, detail::kInsertDetection),
       arm(db, detail::kInsertArmState), health(db, detail::kInsertHealth);
   std::map<SessionKey, std::int64_t> latest;  // newest measurement time per session
+  std::set<SessionKey> lag_written;           // sessions whose lagged track's settings this batch wrote
   auto touch = [&](SessionKey k, std::int64_t t) {
     auto [it, fresh] = latest.emplace(k, t);
     if (!fresh && t > it->second) it->second = t;
@@ -329,6 +340,16 @@ void SessionWriter::write_batch(std::vector<Item>& batch) {
     } else if (auto* a = std::get_if<ArmStateRecord>(&item.payload)) {
       detail::insert(arm, tracks_[key], *a);
       touch(key, a->t_meas_ns);
+    } else if (auto* l = std::get_if<LaggedState>(&item.payload)) {
+      if (lag_written.insert(key).second) {  // once per batch: a failed batch is written again whole
+        char settings[32];
+        std::snprintf(settings, sizeof settings, "lag_s=%.3f", l->lag_s);
+        detail::Statement u(db, "UPDATE arm_tracks SET settings = ? WHERE id = ?");
+        u.bind(1, std::string(settings)).bind(2, lagged_tracks_[key]);
+        u.run();
+      }
+      detail::insert(arm, lagged_tracks_[key], l->record);
+      touch(key, l->record.t_meas_ns);
     } else if (auto* h = std::get_if<HealthRecord>(&item.payload)) {
       detail::insert(health, key, *h);
     } else if (auto* o = std::get_if<OpenEvent>(&item.payload)) {
@@ -338,6 +359,13 @@ void SessionWriter::write_batch(std::vector<Item>& batch) {
                           "settings, created_ns) VALUES (?, ?, 'live', 'live', '', ?)");
       t.bind(1, o->track).bind(2, key).bind(3, o->meta.t_start_ns);
       t.run();
+      // The fixed-lag track's row at once too (its id reserved with the live one's): empty when the
+      // fusion gives none (the deterministic method).
+      detail::Statement lt(db,
+                           "INSERT OR IGNORE INTO arm_tracks (id, session, name, method, "
+                           "settings, created_ns) VALUES (?, ?, 'lagged', 'lagged', '', ?)");
+      lt.bind(1, o->lagged_track).bind(2, key).bind(3, o->meta.t_start_ns);
+      lt.run();
     } else if (auto* c = std::get_if<CloseEvent>(&item.payload)) {
       if (auto it = latest.find(key); it != latest.end()) {
         detail::Statement u(db,

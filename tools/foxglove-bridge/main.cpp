@@ -23,9 +23,6 @@ using namespace std::chrono_literals;
 
 namespace {
 
-// The fixed-lag track's topic (issue #16): the ArmState stream's QoS under its own name.
-constexpr const char* kArmStateLaggedTopic = "armtrack/arm_state_lagged";
-
 struct BridgeOptions {
   std::string patients;               // comma-separated patient codes
   std::string address = "127.0.0.1";  // listen address: loopback, the protocol has no authentication
@@ -49,13 +46,13 @@ struct TypedFeed : Feed {
   dds::ReadCondition cond;
   std::uint32_t channel;
   std::vector<dds::Sample<T>> buf;
-  TypedFeed(const dds::Participant& p, const dds::Subscriber& s, std::uint32_t ch, const char* name)
-      : topic(make(p, name)), reader(qos::make_reader(s, topic)), cond(reader), channel(ch) {}
-  static dds::Topic<T> make(const dds::Participant& p, const char* name) {
-    if (!name) return qos::make_topic<T>(p);
-    const auto q = qos::topic_qos(qos::stream_of<T>());
-    return dds::Topic<T>(p, name, &q);
-  }
+  /// stream: T's own, or another stream of the same type (kArmStateLagged), with its profile.
+  TypedFeed(const dds::Participant& p, const dds::Subscriber& s, std::uint32_t ch,
+            qos::Stream stream = qos::stream_of<T>())
+      : topic(qos::make_topic<T>(p, stream)),
+        reader(qos::make_reader(s, topic, stream)),
+        cond(reader),
+        channel(ch) {}
   void drain(bridge::Server& server) override {
     buf.clear();
     while (reader.take(buf) > 0) {
@@ -133,17 +130,18 @@ int main(int argc, char** argv) {
       channels.push_back(std::move(info));
       ++next;
     };
-    add(std::make_unique<TypedFeed<armtrack_msg_ImuSample>>(p, s, next, nullptr),
+    add(std::make_unique<TypedFeed<armtrack_msg_ImuSample>>(p, s, next),
         channel_info<armtrack_msg_ImuSample>(next, code, "armtrack/imu", "ImuSample"));
-    add(std::make_unique<TypedFeed<armtrack_msg_Detection>>(p, s, next, nullptr),
+    add(std::make_unique<TypedFeed<armtrack_msg_Detection>>(p, s, next),
         channel_info<armtrack_msg_Detection>(next, code, "armtrack/detection", "Detection"));
-    add(std::make_unique<TypedFeed<armtrack_msg_ArmState>>(p, s, next, nullptr),
+    add(std::make_unique<TypedFeed<armtrack_msg_ArmState>>(p, s, next),
         channel_info<armtrack_msg_ArmState>(next, code, "armtrack/arm_state", "ArmState"));
-    add(std::make_unique<TypedFeed<armtrack_msg_ArmState>>(p, s, next, kArmStateLaggedTopic),
-        channel_info<armtrack_msg_ArmState>(next, code, kArmStateLaggedTopic, "ArmState"));
-    add(std::make_unique<TypedFeed<armtrack_msg_NodeHealth>>(p, s, next, nullptr),
+    add(std::make_unique<TypedFeed<armtrack_msg_ArmState>>(p, s, next, qos::Stream::kArmStateLagged),
+        channel_info<armtrack_msg_ArmState>(next, code, qos::profile(qos::Stream::kArmStateLagged).topic,
+                                            "ArmState"));
+    add(std::make_unique<TypedFeed<armtrack_msg_NodeHealth>>(p, s, next),
         channel_info<armtrack_msg_NodeHealth>(next, code, "armtrack/node_health", "NodeHealth"));
-    add(std::make_unique<TypedFeed<armtrack_msg_SessionInfo>>(p, s, next, nullptr),
+    add(std::make_unique<TypedFeed<armtrack_msg_SessionInfo>>(p, s, next),
         channel_info<armtrack_msg_SessionInfo>(next, code, "armtrack/session_info", "SessionInfo"));
   }
   bridge::ServerOptions so;

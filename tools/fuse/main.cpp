@@ -1,11 +1,14 @@
-// armtrack fuse SESSION_DIR [--method deterministic|inertial|ekf|ekf-lm] [--smooth]
+// armtrack fuse SESSION_DIR [--method deterministic|inertial|ekf|ekf-lm] [--smooth | --lag S]
 //               [--orientation gyro-aided|as-measured] [-o states.csv]
 // Fuses a session folder offline (paper section 6 and beyond) into states.csv.
 #include <armtrack/estimator/batch.hpp>
 #include <armtrack/io/session_folder.hpp>
 #include <armtrack/version.hpp>
 
+#include <algorithm>
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -17,10 +20,12 @@ namespace {
 using namespace armtrack;
 
 constexpr const char* kUsage =
-    "usage: armtrack fuse SESSION_DIR [--method deterministic|inertial|ekf|ekf-lm] [--smooth]\n"
+    "usage: armtrack fuse SESSION_DIR [--method deterministic|inertial|ekf|ekf-lm] [--smooth | --lag S]\n"
     "                     [--orientation gyro-aided|as-measured] [-o states.csv]\n"
     "  --method       fusion method; default ekf-lm for a forearm IMU, deterministic for an upper-arm IMU\n"
     "  --smooth       offline smoother over the whole session (batch MAP; not deterministic)\n"
+    "  --lag S        the fixed-lag track instead: each state from the data up to S seconds after it,\n"
+    "                 as the fusion node publishes it live (0.5 there); not with --smooth or deterministic\n"
     "  --orientation  gyro-aided (default): the sensor's orientation filtered with its gyro rates, both\n"
     "                 directions with --smooth; as-measured: the orientation columns used as they are\n"
     "  -o FILE        output states.csv (default SESSION_DIR/states.csv)\n";
@@ -29,6 +34,7 @@ struct Args {
   std::filesystem::path session;
   std::optional<est::Method> method;
   bool smooth = false;
+  std::optional<double> lag_s;
   bool gyro_aided = true;
   std::optional<std::filesystem::path> output;
 };
@@ -55,6 +61,18 @@ const char* method_name(est::Method m) {
   return "?";
 }
 
+// --lag's value: seconds >= 0 (at most a minute: the window must hold L), or nullopt after saying why.
+std::optional<double> parse_lag(const char* text) {
+  double v = 0.0;
+  const std::string_view t = text ? text : "";
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  const bool number = text && ec == std::errc() && end == t.data() + t.size() && std::isfinite(v) && v >= 0.0;
+  if (number && v <= 60.0) return v;
+  std::fprintf(stderr, "armtrack fuse: --lag: expected seconds \u2265 0, got '%s'%s\n",
+               text ? text : "nothing", number ? " (more than 60 s: the smoother's window holds L)" : "");
+  return std::nullopt;
+}
+
 // Returns nullopt (after printing why) when the command line is not usable.
 std::optional<Args> parse_args(int argc, char** argv) {
   Args args;
@@ -76,6 +94,9 @@ std::optional<Args> parse_args(int argc, char** argv) {
       }
     } else if (a == "--smooth") {
       args.smooth = true;
+    } else if (a == "--lag") {
+      args.lag_s = parse_lag(has_value ? argv[++i] : nullptr);
+      if (!args.lag_s) return std::nullopt;
     } else if (a == "--orientation") {
       const std::string_view v = has_value ? std::string_view(argv[i + 1]) : std::string_view();
       if (v != "gyro-aided" && v != "as-measured") {
@@ -101,6 +122,10 @@ std::optional<Args> parse_args(int argc, char** argv) {
   }
   if (args.session.empty()) {
     std::fprintf(stderr, "armtrack fuse: expected a SESSION_DIR\n%s", kUsage);
+    return std::nullopt;
+  }
+  if (args.smooth && args.lag_s) {
+    std::fprintf(stderr, "armtrack fuse: --smooth and --lag are two different tracks; give one\n");
     return std::nullopt;
   }
   return args;
@@ -133,16 +158,25 @@ int main(int argc, char** argv) {
                                                          ? est::Method::kDeterministic
                                                          : est::Method::kEkfLm);
     if (!check_method(method, session.subject.imu_segment)) return 2;
+    if (args->lag_s && method == est::Method::kDeterministic) {
+      std::fprintf(stderr,
+                   "armtrack fuse: --lag: the deterministic method has no lagged track (it is per "
+                   "frame); use a forearm IMU session or leave --lag out\n");
+      return 2;
+    }
     if (args->smooth && method == est::Method::kDeterministic)
       std::fprintf(stderr,
                    "armtrack fuse: note: --smooth has no effect on the deterministic method (per frame)\n");
     est::TrackerOptions options;
     options.method = method;
     options.orientation.enabled = args->gyro_aided;
+    options.lagged = args->lag_s.has_value();
+    options.fixed_lag.lag_s = args->lag_s.value_or(options.fixed_lag.lag_s);
     const est::BatchResult result = est::fuse_session(session.imu, session.detections, session.camera,
                                                       session.subject, options, args->smooth);
     const auto output = args->output.value_or(args->session / "states.csv");
-    io::write_states_csv(output, result.estimates);
+    const auto& states = args->lag_s ? result.lagged : result.estimates;
+    io::write_states_csv(output, states);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& s = result.stats;
     std::fprintf(stderr,
@@ -150,11 +184,20 @@ int main(int argc, char** argv) {
                  "  fused %ld, gated out %ld, synthetic %ld, late %ld, dropped %ld, restarts %ld, "
                  "camera stamps late by %.1f ms (estimated)\n",
                  kVersion, method_name(method),
-                 args->smooth && method != est::Method::kDeterministic ? " --smooth" : "", session.imu.size(),
-                 session.detections.size(), result.estimates.size(), output.c_str(), seconds, s.fused,
-                 s.rejected, s.synthetic, s.late, s.too_late, s.reinitialisations,
-                 -result.time_offset_s * 1000.0);
-    if (result.estimates.empty()) {
+                 args->smooth && method != est::Method::kDeterministic ? " --smooth"
+                 : args->lag_s                                         ? " --lag"
+                                                                       : "",
+                 session.imu.size(), session.detections.size(), states.size(), output.c_str(), seconds,
+                 s.fused, s.rejected, s.synthetic, s.late, s.too_late, s.reinitialisations,
+                 -(args->lag_s ? result.lagged_time_offset_s : result.time_offset_s) * 1000.0);
+    if (args->lag_s) {
+      const auto& l = result.lagged_stats;
+      std::fprintf(
+          stderr,
+          "  lagged track: L %.3f s, %ld solves, second roots tried %ld, switched %ld, restarts %ld\n",
+          options.fixed_lag.lag_s, l.solves, l.spawned, l.switched, l.restarts);
+    }
+    if (states.empty()) {
       std::fprintf(stderr, "armtrack fuse: no state: the session has no usable detection\n");
       return 1;
     }

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <thread>
 
@@ -129,25 +130,28 @@ struct Bus {
   dds::Topic<armtrack_msg_SessionInfo> t_info;
   dds::Topic<armtrack_msg_ImuSample> t_imu;
   dds::Topic<armtrack_msg_Detection> t_det;
-  dds::Topic<armtrack_msg_ArmState> t_arm;
+  dds::Topic<armtrack_msg_ArmState> t_arm, t_lagged;
   dds::Writer<armtrack_msg_SessionInfo> w_info;
   dds::Writer<armtrack_msg_ImuSample> w_imu;
   dds::Writer<armtrack_msg_Detection> w_det;
-  dds::Writer<armtrack_msg_ArmState> w_arm;
+  dds::Writer<armtrack_msg_ArmState> w_arm, w_lagged;
   explicit Bus(const std::string& partition)
       : pub(participant, qos::partition_qos(partition)),
         t_info(qos::make_topic<armtrack_msg_SessionInfo>(participant)),
         t_imu(qos::make_topic<armtrack_msg_ImuSample>(participant)),
         t_det(qos::make_topic<armtrack_msg_Detection>(participant)),
         t_arm(qos::make_topic<armtrack_msg_ArmState>(participant)),
+        t_lagged(qos::make_topic<armtrack_msg_ArmState>(participant, qos::Stream::kArmStateLagged)),
         w_info(qos::make_writer(pub, t_info)),
         w_imu(qos::make_writer(pub, t_imu)),
         w_det(qos::make_writer(pub, t_det)),
-        w_arm(qos::make_writer(pub, t_arm)) {}
+        w_arm(qos::make_writer(pub, t_arm)),
+        w_lagged(qos::make_writer(pub, t_lagged, qos::Stream::kArmStateLagged)) {}
   void publish(const playback::Message& m) {
     if (auto* i = std::get_if<armtrack_msg_ImuSample>(&m)) w_imu.write(*i);
     if (auto* d = std::get_if<armtrack_msg_Detection>(&m)) w_det.write(*d);
-    if (auto* a = std::get_if<armtrack_msg_ArmState>(&m)) w_arm.write(*a);
+    if (auto* a = std::get_if<armtrack_msg_ArmState>(&m))
+      (a->track == armtrack_msg_TRACK_LAGGED ? w_lagged : w_arm).write(*a);  // each track on its topic
   }
 };
 
@@ -190,6 +194,11 @@ int main(int argc, char** argv) {
     to.imu = a.topics.find("imu") != std::string::npos;
     to.detections = a.topics.find("detection") != std::string::npos;
     to.arm_states = a.topics.find("armstate") != std::string::npos;
+    if (data.track == "lagged") {
+      const auto t = db.track(row->key, "lagged");
+      const auto at = t ? t->settings.find("lag_s=") : std::string::npos;
+      to.lag_s = at != std::string::npos ? std::atof(t->settings.c_str() + at + 6) : 0.0;
+    }
     if (a.from_s > -1e299) to.from_ns = data.t0_ns + static_cast<std::int64_t>(a.from_s * 1e9);
     if (a.to_s < 1e299) to.to_ns = data.t0_ns + static_cast<std::int64_t>(a.to_s * 1e9);
     auto events = playback::make_timeline(data, to);

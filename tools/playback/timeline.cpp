@@ -1,7 +1,8 @@
 #include "timeline.hpp"
 
-#include <algorithm>
 #include <armtrack/live/convert.hpp>
+
+#include <algorithm>
 
 namespace armtrack::playback {
 namespace {
@@ -69,7 +70,9 @@ std::vector<Event> make_timeline(const store::SessionData& d, const TimelineOpti
         s.cov_wrist_W[i] = r.cov_wrist_W[i];
         s.cov_elbow_W[i] = r.cov_elbow_W[i];
       }
-      s.track = armtrack_msg_TRACK_CAUSAL;  // the recorded live track
+      // The recorded live track, or the fixed-lag one (the fusion node's, recorded as "lagged").
+      s.track = o.lag_s >= 0.0 ? armtrack_msg_TRACK_LAGGED : armtrack_msg_TRACK_CAUSAL;
+      s.lag_s = std::max(o.lag_s, 0.0);
       s.elbow_flexion_deg = r.elbow_flexion_deg;
       s.shoulder_elevation_deg = r.shoulder_elevation_deg;
       s.shoulder_plane_deg = r.shoulder_plane_deg;

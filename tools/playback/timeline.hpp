@@ -19,9 +19,11 @@ struct Event {
 };
 
 struct TimelineOptions {
-  bool imu = true;                   ///< republish ImuSample
-  bool detections = true;            ///< republish Detection
-  bool arm_states = false;           ///< republish the recorded ArmState (off: a fusion node recomputes them)
+  bool imu = true;          ///< republish ImuSample
+  bool detections = true;   ///< republish Detection
+  bool arm_states = false;  ///< republish the recorded ArmState (off: a fusion node recomputes them)
+  /// The chosen track is the fixed-lag one ("lagged"): its states say TRACK_LAGGED and this lag, s.
+  double lag_s = -1.0;
   std::int64_t from_ns = INT64_MIN;  ///< window, ns since epoch (measurement time)
   std::int64_t to_ns = INT64_MAX;
 };

@@ -92,3 +92,36 @@ TEST(FuseCli, a_wrong_flag_or_a_missing_folder_is_said_plainly) {
   EXPECT_NE(missing.find("expected a session folder, no such directory"), std::string::npos) << missing;
   EXPECT_FALSE(fs::exists(dir.path() / "s/states.csv"));
 }
+
+// `armtrack fuse --lag` as a user runs it (issue #16): the lagged track is well closer to the truth than
+// the causal one (reach: no tangent passage left undecided); bad --lag values are refused in plain words.
+TEST(FuseCli, lag_writes_the_fixed_lag_track_better_than_the_causal_one) {
+  armtrack::io::testing::TempDir dir;
+  const fs::path s = dir.path() / "s";
+  int rc = -1;
+  const auto sim =
+      run_command(armtrack_bin() + " sim --pattern reach --seed 3 --duration 25 -o " + s.string(), &rc);
+  ASSERT_EQ(rc, 0) << sim;
+  const auto causal = run_command(armtrack_bin() + " fuse " + s.string(), &rc);
+  ASSERT_EQ(rc, 0) << causal;
+  const fs::path lagged = dir.path() / "lagged.csv";
+  const auto lag =
+      run_command(armtrack_bin() + " fuse " + s.string() + " --lag 0.5 -o " + lagged.string(), &rc);
+  ASSERT_EQ(rc, 0) << lag;
+  EXPECT_NE(lag.find("--lag"), std::string::npos) << lag;
+  EXPECT_NE(lag.find("lagged track: L 0.500 s"), std::string::npos) << lag;
+  const double e_causal = wrist_rmse_cm(s / "states.csv", s / "truth.csv");
+  const double e_lagged = wrist_rmse_cm(lagged, s / "truth.csv");
+  std::printf("wrist RMSE: causal %.2f cm, lagged (L 0.5 s) %.2f cm\n", e_causal, e_lagged);
+  EXPECT_LT(e_lagged, 0.6 * e_causal);
+  EXPECT_LT(e_lagged, 2.0);  // the issue's lagged target
+
+  for (const std::string bad : {"x", "-1", "nan", "0.5s", "100"}) {
+    const auto out = run_command(armtrack_bin() + " fuse " + s.string() + " --lag " + bad, &rc);
+    EXPECT_EQ(rc, 2) << bad;
+    EXPECT_NE(out.find("--lag: expected seconds \u2265 0, got '" + bad + "'"), std::string::npos) << out;
+  }
+  const auto both = run_command(armtrack_bin() + " fuse " + s.string() + " --lag 0.5 --smooth", &rc);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(both.find("--smooth and --lag"), std::string::npos) << both;
+}

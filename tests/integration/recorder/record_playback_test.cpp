@@ -5,6 +5,9 @@
 //     (and an opener killed with SIGKILL closes its session too: its writers left);
 //  2. armtrack playback republishes it into playback.PATIENT, where a fusion node started with
 //     --playback recomputes the arm states: they equal the live ones (same inputs, same order).
+//  Both tracks (issue #16): the fixed-lag one, published on armtrack/arm_state_lagged, is recorded as
+//  the store track "lagged" with its lag in the settings, is closer to the truth than the causal one,
+//  and the playback's fusion node recomputes it too.
 #include <gtest/gtest.h>
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/io/session_folder.hpp>
@@ -52,13 +55,13 @@ std::optional<store::SessionRow> wait_session(const fs::path& db,
   return last;
 }
 
-/// The ArmStates a fusion node publishes in `partition`, by measurement time.
+/// The ArmStates a fusion node publishes in `partition` on `stream`'s topic, by measurement time.
 class ArmStates {
  public:
-  explicit ArmStates(const std::string& partition)
+  explicit ArmStates(const std::string& partition, qos::Stream stream = qos::Stream::kArmState)
       : sub_(p_, qos::partition_qos(partition)),
-        topic_(qos::make_topic<armtrack_msg_ArmState>(p_)),
-        reader_(qos::make_reader(sub_, topic_)) {}
+        topic_(qos::make_topic<armtrack_msg_ArmState>(p_, stream)),
+        reader_(qos::make_reader(sub_, topic_, stream)) {}
   void poll_for(std::chrono::milliseconds d) {
     const auto end = std::chrono::steady_clock::now() + d;
     while (std::chrono::steady_clock::now() < end) {
@@ -82,6 +85,27 @@ class ArmStates {
 double distance_cm(const store::Vec3& a, const armtrack_msg_Vec3& b) {
   return 100.0 *
          std::sqrt((a[0] - b.x) * (a[0] - b.x) + (a[1] - b.y) * (a[1] - b.y) + (a[2] - b.z) * (a[2] - b.z));
+}
+
+/// Wrist RMSE (cm) of recorded states against the folder's truth after its first second: the store's
+/// times are the folder's shifted by t0_ns (the first IMU sample's recorded time minus its folder time).
+double wrist_rmse_cm(const std::vector<store::ArmStateRecord>& states, const io::SessionFolder& folder,
+                     int64_t t0_ns) {
+  double sum2 = 0.0;
+  long n = 0;
+  for (const auto& s : states) {
+    const double t = static_cast<double>(s.t_meas_ns - t0_ns) * 1e-9;
+    const auto it = std::lower_bound(folder.truth.begin(), folder.truth.end(), t - 1e-6,
+                                     [](const est::TruthSample& a, double v) { return a.t < v; });
+    if (t < 1.0 || it == folder.truth.end() || std::abs(it->t - t) > 1e-5) continue;
+    const auto& w = it->p_wrist_W;
+    sum2 += (s.p_wrist_W[0] - w.x()) * (s.p_wrist_W[0] - w.x()) +
+            (s.p_wrist_W[1] - w.y()) * (s.p_wrist_W[1] - w.y()) +
+            (s.p_wrist_W[2] - w.z()) * (s.p_wrist_W[2] - w.z());
+    ++n;
+  }
+  EXPECT_GT(n, 300) << "states matched to the truth";
+  return n > 0 ? 100.0 * std::sqrt(sum2 / static_cast<double>(n)) : 1e9;
 }
 
 }  // namespace
@@ -143,20 +167,35 @@ TEST(RecordPlayback, live_session_is_recorded_whole_and_its_playback_fuses_to_th
   ASSERT_TRUE(live_track.has_value()) << "no live arm-state track";
   const auto live = d.arm_states(live_track->id);
   EXPECT_GE(live.size(), imu.size() * 95 / 100) << "one arm state per IMU sample";
+  // The fixed-lag track: one state per IMU sample but the last L (the fusion node stopped first).
+  const auto lagged_track = d.track(closed->key, "lagged");
+  ASSERT_TRUE(lagged_track.has_value()) << "no lagged arm-state track";
+  EXPECT_EQ(lagged_track->settings, "lag_s=0.500");
+  const auto lagged = d.arm_states(lagged_track->id);
+  EXPECT_GE(lagged.size(), imu.size() * 85 / 100) << "one lagged state per IMU sample";
+  if (!imu.empty() && !folder.imu.empty()) {
+    const int64_t t0_ns = imu[0].t_meas_ns - static_cast<int64_t>(std::llround(folder.imu[0].t * 1e9));
+    const double e_live = wrist_rmse_cm(live, folder, t0_ns), e_lagged = wrist_rmse_cm(lagged, folder, t0_ns);
+    std::printf("recorded wrist RMSE: live %.2f cm, lagged %.2f cm\n", e_live, e_lagged);
+    EXPECT_LT(e_lagged, e_live);
+  }
 
   // 2. Playback into a fusion node on the playback partition.
   ArmStates replayed(qos::playback_partition(patient));
+  ArmStates replayed_lagged(qos::playback_partition(patient), qos::Stream::kArmStateLagged);
   Process fusion2({exe("fusion-node"), "--playback", "--patients", patient});
   std::this_thread::sleep_for(1500ms);
   Process playback({exe("playback"), db.string(), "--session", closed->meta.session_id});
   const auto end = std::chrono::steady_clock::now() + 60s;
   int rc = -1;
   while (rc == -1 && std::chrono::steady_clock::now() < end) {
-    replayed.poll_for(100ms);
+    replayed.poll_for(50ms);
+    replayed_lagged.poll_for(50ms);
     rc = playback.wait(0ms);
   }
   ASSERT_EQ(rc, 0) << "armtrack playback failed or took over 60 s";
-  replayed.poll_for(1s);
+  replayed.poll_for(500ms);
+  replayed_lagged.poll_for(500ms);
   fusion2.signal(SIGINT);
   EXPECT_EQ(fusion2.wait(10s), 0);
 
@@ -178,6 +217,23 @@ TEST(RecordPlayback, live_session_is_recorded_whole_and_its_playback_fuses_to_th
   // before (scheduling on a loaded machine).
   EXPECT_LT(median, 0.05);
   EXPECT_LT(p95, 1.0);
+
+  // The playback's lagged track: the recorded one again, each state TRACK_LAGGED with its lag.
+  std::vector<double> lagged_cm;
+  for (const auto& s : lagged) {
+    const auto it = replayed_lagged.got.find(s.t_meas_ns);
+    if (it == replayed_lagged.got.end()) continue;
+    lagged_cm.push_back(distance_cm(s.p_wrist_W, it->second.p_wrist_W));
+    EXPECT_EQ(it->second.track, armtrack_msg_TRACK_LAGGED);
+    EXPECT_DOUBLE_EQ(it->second.lag_s, 0.5);
+  }
+  ASSERT_GE(lagged_cm.size(), lagged.size() * 90 / 100) << "the playback's lagged states cover the live ones";
+  std::sort(lagged_cm.begin(), lagged_cm.end());
+  std::printf("playback vs live lagged wrist: %zu states, median %.4f cm, max %.4f cm\n", lagged_cm.size(),
+              lagged_cm[lagged_cm.size() / 2], lagged_cm.back());
+  // Not to the micrometre as the causal track: a detection arriving one IMU sample earlier or later
+  // changes which solve first sees it, and at an undecided root that can tip the decision.
+  EXPECT_LT(lagged_cm[lagged_cm.size() / 2], 0.5);
   fs::remove_all(dir);
 }
 

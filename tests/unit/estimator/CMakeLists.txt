@@ -3,3 +3,4 @@ armtrack_add_gtest(NAME estimator_model_test SOURCES model_test.cpp LIBS armtrac
 armtrack_add_gtest(NAME estimator_tracker_test SOURCES tracker_test.cpp LIBS armtrack_estimator armtrack_io TIMEOUT 300)
 armtrack_add_gtest(NAME estimator_orientation_filter_test SOURCES orientation_filter_test.cpp LIBS armtrack_estimator armtrack_io)
 armtrack_add_gtest(NAME estimator_covariance_test SOURCES covariance_test.cpp LIBS armtrack_estimator)
+armtrack_add_gtest(NAME estimator_fixed_lag_test SOURCES fixed_lag_test.cpp LIBS armtrack_estimator armtrack_io TIMEOUT 120)

@@ -30,10 +30,12 @@
 // - The root question is settled inside the window: where the estimate's elbow passes its ray's
 //   tangent point (along-ray offset c from it below tangent_m) and then leaves it, the window is copied
 //   with every later node reflected to the other root, and both copies are solved on every node. The
-//   one whose total cost (window + prior + what was marginalised) is lower by decision_margin wins;
-//   when the output reaches the passage still undecided, the lower one is followed and its states are
-//   flagged ambiguous with a covariance spanning both roots until one wins. A later switch (a jump) needs
-//   switch_margin. At the start the first fix's two roots are the two copies.
+//   one whose total cost (window + prior + what was marginalised) is lower by decision_margin wins
+//   (after max_undecided_s, the lower one). Until then the output follows the copy first solved and its
+//   states are flagged ambiguous, each with the two copies' mixture covariance (weights exp(-cost))
+//   about it, which spans both roots. A win of the other copy after states of the passage were given
+//   out is a step in the track (counted in switched). At the start the first fix's two roots are the
+//   two copies.
 #include <armtrack/estimator/ekf.hpp>
 #include <armtrack/estimator/residuals/inertial_residual.hpp>
 #include <armtrack/estimator/types.hpp>
@@ -60,7 +62,6 @@ struct FixedLagOptions {
       0.04;  ///< a passage: the elbow's along-ray offset c from its ray's tangent point below this, m
   double spawn_separation_m = 0.12;  ///< the other root is tried once the roots are this far apart again, m
   double decision_margin = 3.0;      ///< cost (half chi-square) by which a root must win to end the question
-  double switch_margin = 8.0;        ///< ... to replace a root whose states have already been given out
   double merge_distance_m = 0.02;    ///< two copies closer than this everywhere are one, m
   double max_undecided_s = 3.0;  ///< the question is closed (likelier kept) this long after the passage, s
   int reinit_after_rejections = 15;  ///< consecutive gated-out detections that restart the smoother
@@ -76,7 +77,6 @@ struct FixedLagStats {
   long iterations = 0;
   long spawned = 0;   ///< second roots tried
   long switched = 0;  ///< decisions for the second root
-  long jumps = 0;     ///< switches after states of the other root were given out
   long rejected = 0;  ///< detections gated out
   long restarts = 0;
   long marginalised = 0;  ///< nodes moved into the prior

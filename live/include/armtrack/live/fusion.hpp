@@ -11,6 +11,11 @@
 //  - Vision missing (no detection within vision_timeout_s, or the detection writer's liveliness
 //    lost) flags ARM_INERTIAL_ONLY; IMU missing raises an alarm in NodeHealth.
 //  - NaN, too old, from the future, out-of-order or wrong-sensor samples are rejected and counted.
+//  - The fixed-lag track (issue #16, est::FixedLagSmoother, not for the deterministic method): each
+//    IMU sample's state once the data reach lag_s past it, taken with take_lagged() (TRACK_LAGGED,
+//    lag_s set, its own sequence numbers; t_meas_ns and t_input_source_ns are the sample's own). They
+//    come in bursts of one smoother node (4 samples at 100 Hz). A tracker restarted (reacquisition) or
+//    ended (session closed) first gives out what its smoother still holds, with less than lag_s behind.
 //  - The wall clock stepping back (NTP) is noticed from `now`: the order checks continue from the
 //    stepped time and the estimator's time is shifted by the step, so that it never runs backwards;
 //    ArmStates keep their IMU sample's own stamp. Said in NodeHealth.
@@ -20,6 +25,7 @@
 #include <armtrack/live/input_gate.hpp>
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,6 +45,7 @@ struct FusionOptions {
   bool check_sensor_id = true;    ///< reject IMU samples whose sensor_id differs from SessionInfo's
   double reacquire_after_s =
       1.0;  ///< vision back after missing this long: restart the tracker from its pixels, s (0: never)
+  double lag_s = 0.5;  ///< the fixed-lag track's L, s (< 0: no lagged track)
 };
 
 /// Parses a method name; nullopt for an unknown one. "auto" gives nullopt too (decided per subject).
@@ -66,6 +73,8 @@ class PatientFusion {
   std::optional<armtrack_msg_ArmState> on_imu(const armtrack_msg_ImuSample& s, int64_t source_ts_ns,
                                               int64_t now_ns);
   void on_detection(const armtrack_msg_Detection& d, int64_t now_ns);
+  /// The lagged track's states that became ready since the last call, oldest first.
+  std::vector<armtrack_msg_ArmState> take_lagged();
   /// The ArmState was written at publish_ns (latency measurement -> publish).
   void on_published(const armtrack_msg_ArmState& s, int64_t publish_ns);
   void set_imu_status(const ReaderStatus& st);
@@ -83,11 +92,14 @@ class PatientFusion {
   const RejectCounts& imu_rejects() const { return imu_gate_.counts(); }
   const RejectCounts& detection_rejects() const { return det_gate_.counts(); }
   uint64_t arm_states() const { return arm_out_.samples; }
+  uint64_t lagged_states() const { return lagged_sequence_; }
   uint64_t sessions_refused() const { return sessions_refused_; }
 
  private:
   void open(const armtrack_msg_SessionInfo& info);
   void make_tracker();
+  void end_tracker();  // the lagged track's remaining states into lagged_out_, then no tracker
+  void collect_lagged();
   int64_t session_clock(int64_t wall_ns) const;
 
   std::string patient_;
@@ -97,6 +109,15 @@ class PatientFusion {
   InputGate imu_gate_, det_gate_;
   StreamStats imu_in_, det_in_, arm_out_;
   uint64_t sequence_ = 0;
+  // The lagged track: the fed IMU samples' stamps (estimator time, t_meas_ns, source timestamp) until
+  // their lagged state is out, and the states ready to publish.
+  struct FedImu {
+    double t;
+    int64_t t_meas_ns, source_ts_ns;
+  };
+  std::deque<FedImu> fed_;
+  std::vector<armtrack_msg_ArmState> lagged_out_;
+  uint64_t lagged_sequence_ = 0;
   int64_t last_imu_wall_ns_ = 0;
   int64_t last_det_wall_ns_ = 0;
   int64_t last_fused_wall_ns_ = 0;

@@ -12,10 +12,11 @@
 namespace armtrack::qos {
 
 /// The kinds of stream on the armtrack bus.
-enum class Stream { kImu, kDetection, kArmState, kSessionInfo, kNodeHealth };
+/// kArmStateLagged: the fixed-lag smoother's track (issue #16), ArmState on a topic of its own.
+enum class Stream { kImu, kDetection, kArmState, kSessionInfo, kNodeHealth, kArmStateLagged };
 
-inline constexpr Stream kAllStreams[] = {Stream::kImu, Stream::kDetection, Stream::kArmState,
-                                         Stream::kSessionInfo, Stream::kNodeHealth};
+inline constexpr Stream kAllStreams[] = {Stream::kImu,         Stream::kDetection,  Stream::kArmState,
+                                         Stream::kSessionInfo, Stream::kNodeHealth, Stream::kArmStateLagged};
 
 /// A profile in plain numbers: what profiles.cpp turns into dds_qos_t, and what the monitor shows.
 struct Profile {

@@ -102,7 +102,8 @@ class Database {
                                           std::int64_t to_ns = INT64_MAX) const;
   std::vector<HealthRecord> health(SessionKey key) const;
   std::vector<TrackRow> tracks(SessionKey key) const;
-  /// The track of that name, or the newest one when `name` is empty; nullopt when none.
+  /// The track of that name, or when `name` is empty the newest one other than "lagged" (a re-fusion,
+  /// else "live"); nullopt when none.
   std::optional<TrackRow> track(SessionKey key, const std::string& name = "live") const;
   std::vector<ArmStateRecord> arm_states(std::int64_t track_id, std::int64_t from_ns = INT64_MIN,
                                          std::int64_t to_ns = INT64_MAX) const;

@@ -70,6 +70,9 @@ class SessionWriter {
   bool append(SessionKey key, const DetectionRecord& r);
   /// Into the session's "live" track.
   bool append(SessionKey key, const ArmStateRecord& r);
+  /// Into the session's "lagged" track (the fixed-lag smoother's, issue #16; made with the "live" one),
+  /// whose settings say its lag ("lag_s=0.500", from the first state).
+  bool append_lagged(SessionKey key, const ArmStateRecord& r, double lag_s);
   bool append(SessionKey key, const HealthRecord& r);
 
   /// Blocks until everything appended so far is committed (or failed).
@@ -85,18 +88,24 @@ class SessionWriter {
   struct OpenEvent {
     SessionMeta meta;
     std::int64_t track;
+    std::int64_t lagged_track;
   };
   struct CloseEvent {
     std::int64_t t_end_ns;
   };
-  using Payload =
-      std::variant<ImuRecord, DetectionRecord, ArmStateRecord, HealthRecord, OpenEvent, CloseEvent>;
+  struct LaggedState {
+    ArmStateRecord record;
+    double lag_s;
+  };
+  using Payload = std::variant<ImuRecord, DetectionRecord, ArmStateRecord, HealthRecord, OpenEvent,
+                               CloseEvent, LaggedState>;
   struct Item {
     SessionKey key;
     Payload payload;
   };
   struct Live {
     std::int64_t track = 0;
+    std::int64_t lagged_track = 0;
     bool open = true;
     bool lost = false;  // a sample of it was dropped: it closes 'incomplete'
   };
@@ -124,8 +133,9 @@ class SessionWriter {
   std::chrono::steady_clock::time_point first_pending_;
   std::map<std::pair<std::string, std::string>, SessionKey> by_name_;
   std::map<SessionKey, Live> sessions_;
-  std::map<SessionKey, std::int64_t> tracks_;  // writer thread's copy: session -> live track
-  std::map<SessionKey, bool> lost_;            // writer thread's copy: session -> samples lost
+  std::map<SessionKey, std::int64_t> tracks_;         // writer thread's copy: session -> live track
+  std::map<SessionKey, std::int64_t> lagged_tracks_;  // ... -> lagged track
+  std::map<SessionKey, bool> lost_;                   // writer thread's copy: session -> samples lost
   SessionKey next_key_ = 1;
   std::int64_t next_track_ = 1;
   std::uint64_t items_pushed_ = 0, items_done_ = 0;
