@@ -78,8 +78,16 @@ void print_where(const Summary& s) {
 
 // The summary for scripts (nlohmann-json, keys in this order). A figure that does not exist (no
 // truth: the accuracy keys; no clock measurement) is null.
+// The lagged (fixed-lag, live) and smoothed (whole session, offline) tracks' figures beside them.
+struct Tracks {
+  const io::Evaluation* lagged = nullptr;
+  const io::Evaluation* smoothed = nullptr;
+  double lag_s = NAN;
+};
+
 void write_json(const std::string& path, const Summary& s, const io::Evaluation* live_eval,
-                const io::Evaluation* offline_eval, size_t arm_states, const Watch& w, double px_error) {
+                const io::Evaluation* offline_eval, size_t arm_states, const Watch& w, double px_error,
+                const Tracks& tracks = {}) {
   using Json = nlohmann::ordered_json;
   const auto& lat = w.latency_all();
   const auto fig = [](const io::Evaluation* e, io::JointError io::Evaluation::*joint,
@@ -95,6 +103,14 @@ void write_json(const std::string& path, const Summary& s, const io::Evaluation*
       {"elbow_p99_cm", fig(live_eval, &io::Evaluation::elbow, &io::JointError::p99_cm)},
       {"offline_wrist_rmse_cm", fig(offline_eval, &io::Evaluation::wrist, &io::JointError::rmse_cm)},
       {"offline_elbow_rmse_cm", fig(offline_eval, &io::Evaluation::elbow, &io::JointError::rmse_cm)},
+      {"lagged_wrist_rmse_cm", fig(tracks.lagged, &io::Evaluation::wrist, &io::JointError::rmse_cm)},
+      {"lagged_elbow_rmse_cm", fig(tracks.lagged, &io::Evaluation::elbow, &io::JointError::rmse_cm)},
+      {"lagged_wrist_p99_cm", fig(tracks.lagged, &io::Evaluation::wrist, &io::JointError::p99_cm)},
+      {"lagged_elbow_p99_cm", fig(tracks.lagged, &io::Evaluation::elbow, &io::JointError::p99_cm)},
+      {"lagged_states", w.lagged_states().size()},
+      {"lagged_lag_s", tracks.lag_s},
+      {"smoothed_wrist_rmse_cm", fig(tracks.smoothed, &io::Evaluation::wrist, &io::JointError::rmse_cm)},
+      {"smoothed_elbow_rmse_cm", fig(tracks.smoothed, &io::Evaluation::elbow, &io::JointError::rmse_cm)},
       {"arm_states", arm_states},
       {"deadline_missed", s.deadline_missed},
       {"samples_rejected", s.samples_rejected},
@@ -162,6 +178,23 @@ bool report(const io::SessionFolder& folder, const Watch& watch, const Summary& 
               live_eval.wrist.rmse_cm, offline_eval.wrist.rmse_cm,
               live_eval.wrist.rmse_cm - offline_eval.wrist.rmse_cm, live_eval.elbow.rmse_cm,
               offline_eval.elbow.rmse_cm);
+  // The lagged track as it came over the bus, and the whole session smoothed offline (the report's).
+  std::vector<est::ArmEstimate> lagged_states;
+  for (const auto& a : watch.lagged_states()) lagged_states.push_back(live::to_est(a, s.time_base));
+  const auto smoothed = est::fuse_session(imu, det, folder.camera, folder.subject, {}, true);
+  io::EvalOptions le;
+  le.skip_first_s = 1.0 + (lagged_states.empty() ? 0.0 : live_states.front().t - lagged_states.front().t);
+  const auto lagged_eval = io::evaluate(lagged_states, folder.truth, le);
+  const auto smoothed_eval = io::evaluate(smoothed.estimates, folder.truth, eo);
+  Tracks tracks{lagged_states.empty() ? nullptr : &lagged_eval, &smoothed_eval,
+                watch.lagged_states().empty() ? NAN : watch.lagged_states().front().lag_s};
+  if (!lagged_states.empty())
+    std::printf("%s\n", io::format_eval_table(lagged_eval, "lagged (DDS, fixed-lag smoother)").c_str());
+  std::printf(
+      "wrist RMSE live %.2f cm, lagged (L %.2f s) %.2f cm, smoothed %.2f cm; elbow %.2f, %.2f, %.2f cm\n",
+      live_eval.wrist.rmse_cm, tracks.lag_s, tracks.lagged ? lagged_eval.wrist.rmse_cm : NAN,
+      smoothed_eval.wrist.rmse_cm, live_eval.elbow.rmse_cm, tracks.lagged ? lagged_eval.elbow.rmse_cm : NAN,
+      smoothed_eval.elbow.rmse_cm);
   print_stream_figures(live_states.size(), watch, s);
   size_t ok = 0;
   const double px = tracker_px_error(watch, s.dir + "/wrist_px.csv", ok);
@@ -172,7 +205,8 @@ bool report(const io::SessionFolder& folder, const Watch& watch, const Summary& 
   if (s.clock_offset_us) std::printf("; IMU clock - vision clock %+.3f us", *s.clock_offset_us);
   std::printf("\n");
   print_where(s);
-  if (!json_path.empty()) write_json(json_path, s, &live_eval, &offline_eval, live_states.size(), watch, px);
+  if (!json_path.empty())
+    write_json(json_path, s, &live_eval, &offline_eval, live_states.size(), watch, px, tracks);
   return true;
 }
 

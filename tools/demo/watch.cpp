@@ -16,7 +16,9 @@ Watch::Watch(const dds::Participant& p, const std::string& partition)
       t_imu_(qos::make_topic<armtrack_msg_ImuSample>(p)),
       t_det_(qos::make_topic<armtrack_msg_Detection>(p)),
       t_health_(qos::make_topic<armtrack_msg_NodeHealth>(p)),
+      t_lagged_(qos::make_topic<armtrack_msg_ArmState>(p, qos::Stream::kArmStateLagged)),
       arm_(qos::make_reader(sub_, t_arm_)),
+      lagged_(qos::make_reader(sub_, t_lagged_, qos::Stream::kArmStateLagged)),
       imu_(qos::make_reader(sub_, t_imu_)),
       det_(qos::make_reader(sub_, t_det_)),
       health_(qos::make_reader(sub_, t_health_)),
@@ -40,6 +42,11 @@ void Watch::poll(std::chrono::milliseconds timeout) {
     ++total_.arm_states;
     ++period_.arm_states;
   }
+  lagged_buf_.clear();
+  while (lagged_.take(lagged_buf_, 256) > 0) {
+  }
+  for (const auto& s : lagged_buf_)
+    if (s.info.valid_data) lagged_states_.push_back(s.data);
   imu_buf_.clear();
   while (imu_.take(imu_buf_, 256) > 0) {
   }

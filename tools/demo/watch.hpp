@@ -30,6 +30,8 @@ class Watch {
   /// Rejected samples the fusion node reported (its last NodeHealth).
   uint64_t samples_rejected() const;
   const std::vector<armtrack_msg_ArmState>& states() const { return states_; }
+  /// The fixed-lag track (armtrack/arm_state_lagged), as it arrived.
+  const std::vector<armtrack_msg_ArmState>& lagged_states() const { return lagged_states_; }
   const live::LatencyStats& latency_all() const { return latency_all_; }
   bool vision_seen() const { return total_.detections > 0; }
   /// The inputs as they came over the bus (what the fusion node saw), for the offline comparison.
@@ -46,13 +48,15 @@ class Watch {
   dds::Topic<armtrack_msg_ImuSample> t_imu_;
   dds::Topic<armtrack_msg_Detection> t_det_;
   dds::Topic<armtrack_msg_NodeHealth> t_health_;
+  dds::Topic<armtrack_msg_ArmState> t_lagged_;
   dds::Reader<armtrack_msg_ArmState> arm_;
+  dds::Reader<armtrack_msg_ArmState> lagged_;
   dds::Reader<armtrack_msg_ImuSample> imu_;
   dds::Reader<armtrack_msg_Detection> det_;
   dds::Reader<armtrack_msg_NodeHealth> health_;
   dds::WaitSet ws_;
   dds::ReadCondition arm_cond_;
-  std::vector<armtrack_msg_ArmState> states_;
+  std::vector<armtrack_msg_ArmState> states_, lagged_states_;
   std::vector<armtrack_msg_ImuSample> imu_in_;
   std::vector<armtrack_msg_Detection> det_in_;
   std::vector<double> frame_t_;
@@ -61,7 +65,7 @@ class Watch {
   live::LatencyStats latency_period_{4096};
   Counters total_, period_;
   uint64_t rejected_imu_ = 0, rejected_det_ = 0;
-  std::vector<dds::Sample<armtrack_msg_ArmState>> arm_buf_;
+  std::vector<dds::Sample<armtrack_msg_ArmState>> arm_buf_, lagged_buf_;
   std::vector<dds::Sample<armtrack_msg_ImuSample>> imu_buf_;
   std::vector<dds::Sample<armtrack_msg_Detection>> det_buf_;
   std::vector<dds::Sample<armtrack_msg_NodeHealth>> health_buf_;

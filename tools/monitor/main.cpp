@@ -38,8 +38,10 @@ monitor::WriterKey key_of(const armtrack_msg_ImuSample& s, uint64_t pub) {
 monitor::WriterKey key_of(const armtrack_msg_Detection& s, uint64_t pub) {
   return {"detection", s.patient_id, "cam" + std::to_string(s.camera_id), pub};
 }
+// The fixed-lag track has its own row: its latency column is its delay behind the data (L + compute).
 monitor::WriterKey key_of(const armtrack_msg_ArmState& s, uint64_t pub) {
-  return {"arm_state", s.patient_id, "fusion", pub};
+  return {s.track == armtrack_msg_TRACK_LAGGED ? "arm_state_lagged" : "arm_state", s.patient_id, "fusion",
+          pub};
 }
 int64_t t_of(const armtrack_msg_ImuSample& s) { return s.t_meas_ns; }
 int64_t t_of(const armtrack_msg_Detection& s) { return s.t_exposure_ns; }
@@ -51,15 +53,16 @@ uint64_t seq_of(const armtrack_msg_ArmState& s) { return s.sequence_number; }
 /// One subscribed topic: reader, read condition, and the reader's QoS statuses.
 template <class T>
 struct Channel {
+  qos::Stream stream;
   dds::Topic<T> topic;
   dds::Reader<T> reader;
   dds::ReadCondition cond;
   std::vector<dds::Sample<T>> buf;
-  Channel(const dds::Participant& p, const dds::Subscriber& s)
-      : topic(qos::make_topic<T>(p)), reader(qos::make_reader(s, topic)), cond(reader) {}
+  Channel(const dds::Participant& p, const dds::Subscriber& s, qos::Stream st = qos::stream_of<T>())
+      : stream(st), topic(qos::make_topic<T>(p, st)), reader(qos::make_reader(s, topic, st)), cond(reader) {}
 
   void poll_status(monitor::TopicStatus& st) {
-    st.expected_rate_hz = qos::profile(qos::stream_of<T>()).nominal_rate_hz;
+    st.expected_rate_hz = qos::profile(stream).nominal_rate_hz;
     st.deadline_missed = reader.requested_deadline_missed().total_count;
     const auto lv = reader.liveliness_changed();
     st.alive_writers = lv.alive_count;
@@ -72,7 +75,7 @@ struct Channel {
 
 template <class T>
 void drain(Channel<T>& c, monitor::BusView& view) {
-  const double expected = qos::profile(qos::stream_of<T>()).nominal_rate_hz;
+  const double expected = qos::profile(c.stream).nominal_rate_hz;
   c.buf.clear();
   while (c.reader.take(c.buf) > 0) {
   }
@@ -133,6 +136,7 @@ int main(int argc, char** argv) {
   Channel<armtrack_msg_ImuSample> imu(p, sub);
   Channel<armtrack_msg_Detection> det(p, sub);
   Channel<armtrack_msg_ArmState> arm(p, sub);
+  Channel<armtrack_msg_ArmState> lagged(p, sub, qos::Stream::kArmStateLagged);
   Channel<armtrack_msg_SessionInfo> ses(p, sub);
   Channel<armtrack_msg_NodeHealth> health(p, sub);
   dds::WaitSet ws(p);
@@ -141,6 +145,7 @@ int main(int argc, char** argv) {
   ws.attach(arm.cond, 3);
   ws.attach(ses.cond, 4);
   ws.attach(health.cond, 5);
+  ws.attach(lagged.cond, 6);
 
   monitor::BusView view;
   view.end_period(dds::now_ns());
@@ -154,6 +159,7 @@ int main(int argc, char** argv) {
     drain(imu, view);
     drain(det, view);
     drain(arm, view);
+    drain(lagged, view);
     drain(health, view);
     const auto now = std::chrono::steady_clock::now();
     const bool finished = o.duration > 0 && now - start >= std::chrono::duration<double>(o.duration);
@@ -162,6 +168,7 @@ int main(int argc, char** argv) {
     imu.poll_status(view.topic("armtrack/imu"));
     det.poll_status(view.topic("armtrack/detection"));
     arm.poll_status(view.topic("armtrack/arm_state"));
+    lagged.poll_status(view.topic(qos::profile(qos::Stream::kArmStateLagged).topic));
     health.poll_status(view.topic("armtrack/node_health"));
     const int64_t t = dds::now_ns();
     view.end_period(t);
