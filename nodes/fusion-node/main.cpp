@@ -48,6 +48,9 @@ live::ParseStatus parse(int argc, char** argv, NodeOptions& o) {
   opts.add("method", o.fusion.method,
            "auto (ekf-lm forearm IMU, deterministic upper-arm IMU), ekf-lm, ekf, inertial, deterministic");
   opts.add("history", o.fusion.history_s, "how late a detection may arrive and still be fused, s");
+  opts.add(
+      "lag", o.fusion.lag_s,
+      "the fixed-lag track's L on armtrack/arm_state_lagged, s (< 0: no lagged track; not deterministic)");
   opts.add("gyro-aided-orientation", o.fusion.gyro_aided_orientation,
            "filter the sensor's orientation with its gyro (false: use it as measured)");
   opts.add("max-age", o.fusion.gate.max_age_s,
