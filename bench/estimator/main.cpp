@@ -123,6 +123,17 @@ void speed(double minutes) {
       minutes, s.imu.size(), s.detections.size(), result.estimates.size(), parse, total - parse, total,
       o.duration_s / total, wall, ok ? "" : "  MISSED");
   g_missed += ok ? 0 : 1;
+  // The lagged track of the same session (armtrack fuse --lag 0.5), target < 3 s.
+  options.lagged = true;
+  const double l0 = cpu();
+  const auto lagged = est::fuse_session(s.imu, s.detections, s.camera, s.subject, options, false);
+  const double lag_cpu = cpu() - l0 + parse;
+  const bool lag_ok = lag_cpu < 3.0;
+  std::printf(
+      "speed: the same with --lag 0.5: CPU parse + fuse %.3f s (%zu lagged states, %ld solves; target < "
+      "3 s)%s\n",
+      lag_cpu, lagged.lagged.size(), lagged.lagged_stats.solves, lag_ok ? "" : "  MISSED");
+  g_missed += lag_ok ? 0 : 1;
 }
 
 }  // namespace
