@@ -116,7 +116,7 @@ SessionKey SessionWriter::open_session(const SessionMeta& meta) {
   if (lagged == 0) lagged = next_track_++;
   sessions_[key] = Live{track, lagged, true};
   if (pending_.empty()) first_pending_ = Clock::now();
-  pending_.push_back(Item{key, OpenEvent{meta, track, lagged}});
+  pending_.push_back(Item{key, OpenEvent{meta, track}});
   ++items_pushed_;
   wake_.notify_one();
   return key;
@@ -342,6 +342,13 @@ void SessionWriter::write_batch(std::vector<Item>& batch) {
       touch(key, a->t_meas_ns);
     } else if (auto* l = std::get_if<LaggedState>(&item.payload)) {
       if (lag_written.insert(key).second) {  // once per batch: a failed batch is written again whole
+        // The track's row with its first state (its id reserved with the live one's), so that a
+        // session without a lagged track (the deterministic method) has none in the store.
+        detail::Statement lt(db,
+                             "INSERT OR IGNORE INTO arm_tracks (id, session, name, method, "
+                             "settings, created_ns) VALUES (?, ?, 'lagged', 'lagged', '', ?)");
+        lt.bind(1, lagged_tracks_[key]).bind(2, key).bind(3, l->record.t_meas_ns);
+        lt.run();
         char settings[32];
         std::snprintf(settings, sizeof settings, "lag_s=%.3f", l->lag_s);
         detail::Statement u(db, "UPDATE arm_tracks SET settings = ? WHERE id = ?");
@@ -359,13 +366,6 @@ void SessionWriter::write_batch(std::vector<Item>& batch) {
                           "settings, created_ns) VALUES (?, ?, 'live', 'live', '', ?)");
       t.bind(1, o->track).bind(2, key).bind(3, o->meta.t_start_ns);
       t.run();
-      // The fixed-lag track's row at once too (its id reserved with the live one's): empty when the
-      // fusion gives none (the deterministic method).
-      detail::Statement lt(db,
-                           "INSERT OR IGNORE INTO arm_tracks (id, session, name, method, "
-                           "settings, created_ns) VALUES (?, ?, 'lagged', 'lagged', '', ?)");
-      lt.bind(1, o->lagged_track).bind(2, key).bind(3, o->meta.t_start_ns);
-      lt.run();
     } else if (auto* c = std::get_if<CloseEvent>(&item.payload)) {
       if (auto it = latest.find(key); it != latest.end()) {
         detail::Statement u(db,

@@ -30,6 +30,38 @@ TEST(StoreWriter, commits_within_the_commit_interval_without_flush) {
   EXPECT_LE(st.max_commit_latency_ms, 1000.0);
 }
 
+// The fixed-lag track (issue #16): its own store track "lagged" with its lag in the settings, made with
+// its first state (none without), and not the default track of exports ("" = a re-fusion, else live).
+TEST(StoreWriter, lagged_states_go_into_their_own_track_with_their_lag) {
+  TempDir dir;
+  const auto file = dir.path / "s.db";
+  SessionKey with = 0, without = 0;
+  {
+    SessionWriter w(file);
+    with = w.open_session(meta("P01", "S1"));
+    without = w.open_session(meta("P02", "S2"));
+    for (std::uint64_t i = 0; i < 50; ++i) {
+      w.append(with, arm_state(i));
+      w.append(without, arm_state(i));
+      if (i >= 10) {
+        EXPECT_TRUE(w.append_lagged(with, arm_state(i - 10), 0.4));
+      }
+    }
+    w.close_session(with, kT0 + 50 * kImuPeriod);
+    w.close_session(without, kT0 + 50 * kImuPeriod);
+  }
+  Database d(file, OpenOptions{});
+  const auto lagged = d.track(with, "lagged");
+  ASSERT_TRUE(lagged.has_value());
+  EXPECT_EQ(lagged->settings, "lag_s=0.400");
+  const auto rows = d.arm_states(lagged->id);
+  ASSERT_EQ(rows.size(), 40u);
+  EXPECT_EQ(rows.front().t_meas_ns, arm_state(0).t_meas_ns);
+  EXPECT_EQ(d.arm_states(d.track(with, "live")->id).size(), 50u);
+  EXPECT_EQ(d.track(with, "")->name, "live");
+  EXPECT_FALSE(d.track(without, "lagged").has_value()) << "no lagged state, no lagged track";
+}
+
 TEST(StoreWriter, drops_newest_when_queue_is_full_and_counts_them) {
   TempDir dir;
   WriterOptions opt;

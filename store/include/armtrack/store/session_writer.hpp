@@ -70,8 +70,8 @@ class SessionWriter {
   bool append(SessionKey key, const DetectionRecord& r);
   /// Into the session's "live" track.
   bool append(SessionKey key, const ArmStateRecord& r);
-  /// Into the session's "lagged" track (the fixed-lag smoother's, issue #16; made with the "live" one),
-  /// whose settings say its lag ("lag_s=0.500", from the first state).
+  /// Into the session's "lagged" track (the fixed-lag smoother's, issue #16; made with its first state),
+  /// whose settings say its lag ("lag_s=0.500").
   bool append_lagged(SessionKey key, const ArmStateRecord& r, double lag_s);
   bool append(SessionKey key, const HealthRecord& r);
 
@@ -88,7 +88,6 @@ class SessionWriter {
   struct OpenEvent {
     SessionMeta meta;
     std::int64_t track;
-    std::int64_t lagged_track;
   };
   struct CloseEvent {
     std::int64_t t_end_ns;
