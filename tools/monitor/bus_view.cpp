@@ -105,6 +105,15 @@ std::string BusView::table(int64_t now_ns) const {
                   static_cast<unsigned long long>(t.lost), static_cast<unsigned long long>(t.rejected));
     o << line;
   }
+  bool links = false;  // the home-to-hospital link's state per patient (NodeHealth of node "link")
+  for (const auto& [k, h] : health_) {
+    if (std::string(h.topic) != "armtrack/link") continue;
+    if (!links) o << "\nLINK         PATIENT    NODE        ALIVE OUTSTANDING STATUS\n";
+    links = true;
+    std::snprintf(line, sizeof line, "%-12s %-10s %-11s %-5s %11llu %s\n", "", h.patient_id, h.node,
+                  h.alive ? "yes" : "no", static_cast<unsigned long long>(h.link_outstanding), h.status);
+    o << line;
+  }
   if (!health_.empty()) {
     o << "\nNODE HEALTH  TOPIC                PATIENT    R/W    RATE   EXP  SAMPLES  REJ  LOST  DLMISS ALARM "
          "STATUS\n";
@@ -117,8 +126,28 @@ std::string BusView::table(int64_t now_ns) const {
                     static_cast<unsigned long long>(h.deadline_missed), h.alarms, h.status);
       o << line;
     }
+    o << lookalike_lines();
   }
   return o.str();
+}
+
+// Issue 17: a vision node that sees other objects of the band's colour says how many and where the
+// largest is; the monitor shows it on its own line, for people watching (not an alarm: the node
+// never takes one for the band, but the user should move it away).
+std::string BusView::lookalike_lines() const {
+  std::string out;
+  char line[256];
+  for (const auto& [k, h] : health_) {
+    if (h.lookalike_count == 0) continue;
+    const double* b = h.lookalike_box_px;
+    std::snprintf(line, sizeof line,
+                  "%s %s %s: %u other object%s of the band's colour in view, largest at "
+                  "(%.0f, %.0f), %.0fx%.0f px\n",
+                  out.empty() ? "\nLOOK-ALIKES " : "            ", h.node, h.patient_id, h.lookalike_count,
+                  h.lookalike_count == 1 ? "" : "s", b[0] + b[2] / 2, b[1] + b[3] / 2, b[2], b[3]);
+    out += line;
+  }
+  return out;
 }
 
 std::string BusView::json(int64_t now_ns) const {
@@ -147,20 +176,25 @@ std::string BusView::json(int64_t now_ns) const {
                       {"samples_lost", t.lost},
                       {"samples_rejected", t.rejected}});
   for (const auto& [k, h] : health_)
-    health.push_back({{"node", std::string(h.node)},
-                      {"topic", std::string(h.topic)},
-                      {"patient", std::string(h.patient_id)},
-                      {"reader", h.reader},
-                      {"rate_hz", h.rate_hz},
-                      {"samples", h.samples},
-                      {"samples_rejected", h.samples_rejected},
-                      {"samples_lost", h.samples_lost},
-                      {"deadline_missed", h.deadline_missed},
-                      {"alive", h.alive},
-                      {"latency_p50_us", h.latency_p50_us},
-                      {"latency_p99_us", h.latency_p99_us},
-                      {"alarms", h.alarms},
-                      {"status", std::string(h.status)}});
+    health.push_back(
+        {{"node", std::string(h.node)},
+         {"topic", std::string(h.topic)},
+         {"patient", std::string(h.patient_id)},
+         {"reader", h.reader},
+         {"rate_hz", h.rate_hz},
+         {"samples", h.samples},
+         {"samples_rejected", h.samples_rejected},
+         {"samples_lost", h.samples_lost},
+         {"deadline_missed", h.deadline_missed},
+         {"alive", h.alive},
+         {"latency_p50_us", h.latency_p50_us},
+         {"latency_p99_us", h.latency_p99_us},
+         {"alarms", h.alarms},
+         {"link_outstanding", h.link_outstanding},
+         {"status", std::string(h.status)},
+         {"lookalike_count", h.lookalike_count},
+         {"lookalike_box_px",
+          {h.lookalike_box_px[0], h.lookalike_box_px[1], h.lookalike_box_px[2], h.lookalike_box_px[3]}}});
   const Json o = {{"t_ns", now_ns}, {"writers", writers}, {"topics", topics}, {"health", health}};
   // A status string from the bus is not trusted to be UTF-8: bad bytes are replaced, never thrown on.
   return o.dump(-1, ' ', false, Json::error_handler_t::replace);

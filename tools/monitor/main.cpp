@@ -1,14 +1,16 @@
 // armtrack monitor: a live, top-like view of the armtrack bus. Per topic and writer: rate against
 // the profile's expected rate, samples lost (sequence gaps), end-to-end latency from measurement
 // time to receipt here; per topic the reader's deadline-missed and liveliness statuses; the nodes'
-// NodeHealth reports. --json prints one JSON object per period; --fail-on-alarm exits 1 when any
-// alarm was raised during the run.
+// NodeHealth reports, with a vision node's other objects of the band's colour in view. --json
+// prints one JSON object per period; --fail-on-alarm exits 1 when any alarm was raised during the
+// run.
 #include "bus_view.hpp"
 
 #include <armtrack/dds/clock.hpp>
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/live/options.hpp>
 #include <armtrack/live/signals.hpp>
+#include <armtrack/qos/link_profiles.hpp>
 #include <armtrack/qos/topics.hpp>
 
 #include <unistd.h>
@@ -29,7 +31,8 @@ struct MonitorOptions {
   double interval = 1.0;                               // s between reports
   bool json = false;                                   // JSON lines instead of the table
   bool fail_on_alarm = false;
-  bool qos = false;  // print the QoS profiles and exit
+  bool qos = false;           // print the QoS profiles and exit
+  std::string site = "home";  // home | hospital: at the hospital the link relays ArmState at 25 Hz
 };
 
 monitor::WriterKey key_of(const armtrack_msg_ImuSample& s, uint64_t pub) {
@@ -58,11 +61,21 @@ struct Channel {
   dds::Reader<T> reader;
   dds::ReadCondition cond;
   std::vector<dds::Sample<T>> buf;
-  Channel(const dds::Participant& p, const dds::Subscriber& s, qos::Stream st = qos::stream_of<T>())
-      : stream(st), topic(qos::make_topic<T>(p, st)), reader(qos::make_reader(s, topic, st)), cond(reader) {}
+  const qos::Profile& profile;
+  // At the hospital, streams come as the link relays them (qos/link_profiles.hpp): a reader asking for
+  // the home's ArmState deadline would not match them. st: T's own stream, or another of its type
+  // (kArmStateLagged: the fixed-lag track, issue #16).
+  Channel(const dds::Participant& p, const dds::Subscriber& s, bool relayed,
+          qos::Stream st = qos::stream_of<T>())
+      : stream(st),
+        topic(qos::make_topic<T>(p, st)),
+        reader(relayed ? dds::Reader<T>(s, topic, qos::relayed_reader_qos(st))
+                       : qos::make_reader(s, topic, st)),
+        cond(reader),
+        profile(relayed ? qos::relayed_profile(st) : qos::profile(st)) {}
 
   void poll_status(monitor::TopicStatus& st) {
-    st.expected_rate_hz = qos::profile(stream).nominal_rate_hz;
+    st.expected_rate_hz = profile.nominal_rate_hz;
     st.deadline_missed = reader.requested_deadline_missed().total_count;
     const auto lv = reader.liveliness_changed();
     st.alive_writers = lv.alive_count;
@@ -75,7 +88,7 @@ struct Channel {
 
 template <class T>
 void drain(Channel<T>& c, monitor::BusView& view) {
-  const double expected = qos::profile(c.stream).nominal_rate_hz;
+  const double expected = c.profile.nominal_rate_hz;
   c.buf.clear();
   while (c.reader.take(c.buf) > 0) {
   }
@@ -97,15 +110,21 @@ void drain(Channel<T>& c, monitor::BusView& view) {
   }
 }
 
+void print_profile(const qos::Profile& p) {
+  std::printf("%-17s %-24s %6.1f Hz  %s  %s %3d  deadline %6.0f ms  lease %5.0f ms  %s\n  why: %s\n", p.name,
+              p.topic, p.nominal_rate_hz, p.reliable ? "reliable   " : "best-effort",
+              p.keep_all ? "keep-all" : "depth   ", p.history_depth,
+              std::chrono::duration<double, std::milli>(p.deadline).count(),
+              std::chrono::duration<double, std::milli>(p.liveliness_lease).count(),
+              p.transient_local ? "transient-local" : "volatile", p.why);
+}
+
 void print_qos() {
-  for (auto stream : qos::kAllStreams) {
-    const auto& p = qos::profile(stream);
-    std::printf("%-13s %-24s %6.1f Hz  %s  depth %3d  deadline %6.0f ms  lease %5.0f ms  %s\n  why: %s\n",
-                p.name, p.topic, p.nominal_rate_hz, p.reliable ? "reliable   " : "best-effort",
-                p.history_depth, std::chrono::duration<double, std::milli>(p.deadline).count(),
-                std::chrono::duration<double, std::milli>(p.liveliness_lease).count(),
-                p.transient_local ? "transient-local" : "volatile", p.why);
-  }
+  for (auto stream : qos::kAllStreams) print_profile(qos::profile(stream));
+  std::printf("\nThe home-to-hospital link's WAN domain:\n");
+  for (auto stream : qos::kAllLinkStreams) print_profile(qos::link_profile(stream));
+  std::printf("\nAt the hospital, relayed from the homes (armtrack monitor --site hospital):\n");
+  print_profile(qos::relayed_profile(qos::Stream::kArmState));
 }
 
 }  // namespace
@@ -121,24 +140,31 @@ int main(int argc, char** argv) {
   opts.add("json", o.json, "print one JSON object per report instead of the table");
   opts.add("fail-on-alarm", o.fail_on_alarm, "exit 1 when any alarm was raised during the run");
   opts.add("qos", o.qos, "print the QoS profiles of every stream and exit");
+  opts.add("site", o.site,
+           "home, or hospital: the streams as the link relays them there (ArmState at 25 Hz)");
   if (auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
   if (o.qos) {
     print_qos();
     return 0;
   }
+  if (o.site != "home" && o.site != "hospital") {
+    std::fprintf(stderr, "armtrack monitor: --site: expected home or hospital, got '%s'\n", o.site.c_str());
+    return 2;
+  }
+  const bool relayed = o.site == "hospital";
   if (!o.patient.empty()) o.partition = qos::patient_partition(o.patient);
   if (!o.json) opts.print_effective();
   live::install_stop_handler();
 
   dds::Participant p;
   dds::Subscriber sub(p, qos::partition_qos(o.partition));
-  Channel<armtrack_msg_ImuSample> imu(p, sub);
-  Channel<armtrack_msg_Detection> det(p, sub);
-  Channel<armtrack_msg_ArmState> arm(p, sub);
-  Channel<armtrack_msg_ArmState> lagged(p, sub, qos::Stream::kArmStateLagged);
-  Channel<armtrack_msg_SessionInfo> ses(p, sub);
-  Channel<armtrack_msg_NodeHealth> health(p, sub);
+  Channel<armtrack_msg_ImuSample> imu(p, sub, relayed);
+  Channel<armtrack_msg_Detection> det(p, sub, relayed);
+  Channel<armtrack_msg_ArmState> arm(p, sub, relayed);
+  Channel<armtrack_msg_ArmState> lagged(p, sub, relayed, qos::Stream::kArmStateLagged);
+  Channel<armtrack_msg_SessionInfo> ses(p, sub, relayed);
+  Channel<armtrack_msg_NodeHealth> health(p, sub, relayed);
   dds::WaitSet ws(p);
   ws.attach(imu.cond, 1);
   ws.attach(det.cond, 2);

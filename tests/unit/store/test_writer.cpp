@@ -183,7 +183,7 @@ TEST(StoreWriter, a_session_that_lost_samples_closes_incomplete) {
   EXPECT_EQ(s[0].meta.patient_id == "P2" ? s[0].status : s[1].status, SessionStatus::kComplete);
 }
 
-TEST(StoreDatabase, a_version_2_store_is_migrated_to_version_3) {
+TEST(StoreDatabase, a_version_2_store_is_migrated_to_the_current_version) {
   TempDir dir;
   const auto file = dir.path / "s.db";
   {
@@ -204,7 +204,7 @@ TEST(StoreDatabase, a_version_2_store_is_migrated_to_version_3) {
   EXPECT_EQ(db.list_sessions().size(), 1u);
   db.exec("UPDATE sessions SET status = 'incomplete'");  // refused by version 2's CHECK
   EXPECT_EQ(db.list_sessions()[0].status, SessionStatus::kIncomplete);
-  Database again(file);  // schema 3 now: opens as it is
+  Database again(file);  // the current schema now: opens as it is
   EXPECT_EQ(again.list_sessions()[0].status, SessionStatus::kIncomplete);
 }
 

@@ -37,7 +37,8 @@ constexpr std::int32_t kApplicationId = 0x41524D54;
 /// Schema version (PRAGMA user_version) this build writes and reads. An older file opened for
 /// writing is migrated to it step by step (database.cpp); opened read-only it is read as it is.
 /// 2: arm_states has the elbow covariance (ce0..ce8). 3: a session's status may be 'incomplete'.
-constexpr std::int32_t kSchemaVersion = 3;
+/// 4: the home-to-hospital link's bookkeeping (link_inbound, link_sessions, link_outbound).
+constexpr std::int32_t kSchemaVersion = 4;
 
 /// The per-user default database: $XDG_DATA_HOME/armtrack/sessions.db, else
 /// ~/.local/share/armtrack/sessions.db. Does not create anything.
@@ -52,6 +53,8 @@ struct OpenOptions {
   bool synchronous_full = false;                  ///< fsync every commit (power-loss safe) vs. WAL NORMAL
   int busy_timeout_ms = 5000;                     ///< wait this long for another connection's lock
   bool caller_holds_recorder_lock = false;        ///< recover open sessions even though FILE.lock is held
+  bool recover_open_sessions = true;  ///< mark sessions left open as interrupted (false: another store
+                                      ///< owns their state, as a home owns the hospital's copy)
 
   /// Looking at a store a recorder may be writing right now: the file must exist, nothing is
   /// written, no integrity check (it would read the whole file on every look).
