@@ -41,8 +41,10 @@ monitor::WriterKey key_of(const armtrack_msg_ImuSample& s, uint64_t pub) {
 monitor::WriterKey key_of(const armtrack_msg_Detection& s, uint64_t pub) {
   return {"detection", s.patient_id, "cam" + std::to_string(s.camera_id), pub};
 }
+// The fixed-lag track has its own row: its latency column is its delay behind the data (L + compute).
 monitor::WriterKey key_of(const armtrack_msg_ArmState& s, uint64_t pub) {
-  return {"arm_state", s.patient_id, "fusion", pub};
+  return {s.track == armtrack_msg_TRACK_LAGGED ? "arm_state_lagged" : "arm_state", s.patient_id, "fusion",
+          pub};
 }
 int64_t t_of(const armtrack_msg_ImuSample& s) { return s.t_meas_ns; }
 int64_t t_of(const armtrack_msg_Detection& s) { return s.t_exposure_ns; }
@@ -54,19 +56,23 @@ uint64_t seq_of(const armtrack_msg_ArmState& s) { return s.sequence_number; }
 /// One subscribed topic: reader, read condition, and the reader's QoS statuses.
 template <class T>
 struct Channel {
+  qos::Stream stream;
   dds::Topic<T> topic;
   dds::Reader<T> reader;
   dds::ReadCondition cond;
   std::vector<dds::Sample<T>> buf;
   const qos::Profile& profile;
   // At the hospital, streams come as the link relays them (qos/link_profiles.hpp): a reader asking for
-  // the home's ArmState deadline would not match them.
-  Channel(const dds::Participant& p, const dds::Subscriber& s, bool relayed)
-      : topic(qos::make_topic<T>(p)),
-        reader(relayed ? dds::Reader<T>(s, topic, qos::relayed_reader_qos(qos::stream_of<T>()))
-                       : qos::make_reader(s, topic)),
+  // the home's ArmState deadline would not match them. st: T's own stream, or another of its type
+  // (kArmStateLagged: the fixed-lag track, issue #16).
+  Channel(const dds::Participant& p, const dds::Subscriber& s, bool relayed,
+          qos::Stream st = qos::stream_of<T>())
+      : stream(st),
+        topic(qos::make_topic<T>(p, st)),
+        reader(relayed ? dds::Reader<T>(s, topic, qos::relayed_reader_qos(st))
+                       : qos::make_reader(s, topic, st)),
         cond(reader),
-        profile(relayed ? qos::relayed_profile(qos::stream_of<T>()) : qos::profile(qos::stream_of<T>())) {}
+        profile(relayed ? qos::relayed_profile(st) : qos::profile(st)) {}
 
   void poll_status(monitor::TopicStatus& st) {
     st.expected_rate_hz = profile.nominal_rate_hz;
@@ -156,6 +162,7 @@ int main(int argc, char** argv) {
   Channel<armtrack_msg_ImuSample> imu(p, sub, relayed);
   Channel<armtrack_msg_Detection> det(p, sub, relayed);
   Channel<armtrack_msg_ArmState> arm(p, sub, relayed);
+  Channel<armtrack_msg_ArmState> lagged(p, sub, relayed, qos::Stream::kArmStateLagged);
   Channel<armtrack_msg_SessionInfo> ses(p, sub, relayed);
   Channel<armtrack_msg_NodeHealth> health(p, sub, relayed);
   dds::WaitSet ws(p);
@@ -164,6 +171,7 @@ int main(int argc, char** argv) {
   ws.attach(arm.cond, 3);
   ws.attach(ses.cond, 4);
   ws.attach(health.cond, 5);
+  ws.attach(lagged.cond, 6);
 
   monitor::BusView view;
   view.end_period(dds::now_ns());
@@ -177,6 +185,7 @@ int main(int argc, char** argv) {
     drain(imu, view);
     drain(det, view);
     drain(arm, view);
+    drain(lagged, view);
     drain(health, view);
     const auto now = std::chrono::steady_clock::now();
     const bool finished = o.duration > 0 && now - start >= std::chrono::duration<double>(o.duration);
@@ -185,6 +194,7 @@ int main(int argc, char** argv) {
     imu.poll_status(view.topic("armtrack/imu"));
     det.poll_status(view.topic("armtrack/detection"));
     arm.poll_status(view.topic("armtrack/arm_state"));
+    lagged.poll_status(view.topic(qos::profile(qos::Stream::kArmStateLagged).topic));
     health.poll_status(view.topic("armtrack/node_health"));
     const int64_t t = dds::now_ns();
     view.end_period(t);
