@@ -1,6 +1,8 @@
 // The fixed-lag window's normal equations (window_system.hpp): block tridiagonal with a 4-wide border.
 #include "window_system.hpp"
 
+#include <cmath>
+
 namespace armtrack::est::detail {
 
 void WindowSystem::reset(std::size_t n) {
@@ -36,12 +38,44 @@ void WindowSystem::hold(const std::array<bool, kNodeDim>& node_mask,
   }
 }
 
+namespace {
+
+// The inverse of the lower Cholesky factor of a 9 x 9 matrix, by hand (window_system.hpp: why); false
+// when A is not positive definite.
+bool inverse_cholesky(const NodeMat& A, NodeMat& Linv) {
+  NodeMat L = NodeMat::Zero();
+  for (int c = 0; c < kNodeDim; ++c) {
+    double d = A(c, c);
+    for (int k = 0; k < c; ++k) d -= L(c, k) * L(c, k);
+    if (!(d > 0.0)) return false;  // also NaN
+    const double l = std::sqrt(d);
+    L(c, c) = l;
+    for (int r = c + 1; r < kNodeDim; ++r) {
+      double s = A(r, c);
+      for (int k = 0; k < c; ++k) s -= L(r, k) * L(c, k);
+      L(r, c) = s / l;
+    }
+  }
+  Linv.setZero();
+  for (int c = 0; c < kNodeDim; ++c) {
+    Linv(c, c) = 1.0 / L(c, c);
+    for (int r = c + 1; r < kNodeDim; ++r) {
+      double s = 0.0;
+      for (int k = c; k < r; ++k) s -= L(r, k) * Linv(k, c);
+      Linv(r, c) = s / L(r, r);
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG) {
   const std::size_t n = D_.size();
-  L_.resize(n);
+  Linv_.resize(n);
   M_.resize(n);
   ZB_.resize(n);
-  std::vector<NodeVec> zr(n);
+  zr_.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     NodeMat Dj = D_[j];
     Dj.diagonal() *= 1.0 + lambda;  // Marquardt: damping scaled by the curvature of each unknown
@@ -49,31 +83,31 @@ bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG)
     BorderMat rhsB = B_[j];
     if (j > 0) {
       // M_j = E_{j-1}^T L_{j-1}^-T: the sub-diagonal block of the Cholesky factor of A.
-      M_[j] = L_[j - 1].matrixL().solve(E_[j - 1]).transpose();
-      Dj -= M_[j].lazyProduct(M_[j].transpose());
-      rhs -= M_[j] * zr[j - 1];
-      rhsB -= M_[j].lazyProduct(ZB_[j - 1]);
+      M_[j] = E_[j - 1].transpose().lazyProduct(Linv_[j - 1].transpose());
+      Dj.noalias() -= M_[j].lazyProduct(M_[j].transpose());
+      rhs.noalias() -= M_[j].lazyProduct(zr_[j - 1]);
+      rhsB.noalias() -= M_[j].lazyProduct(ZB_[j - 1]);
     }
-    L_[j].compute(Dj);
-    if (L_[j].info() != Eigen::Success) return false;
-    zr[j] = L_[j].matrixL().solve(rhs);
-    ZB_[j] = L_[j].matrixL().solve(rhsB);
+    if (!inverse_cholesky(Dj, Linv_[j])) return false;
+    zr_[j].noalias() = Linv_[j].lazyProduct(rhs);
+    ZB_[j].noalias() = Linv_[j].lazyProduct(rhsB);
   }
   GlobalMat S = C_;
   S.diagonal() *= 1.0 + lambda;
   GlobalVec rG = -gG_;
   for (std::size_t j = 0; j < n; ++j) {
-    S -= ZB_[j].transpose().lazyProduct(ZB_[j]);
-    rG -= ZB_[j].transpose() * zr[j];
+    S.noalias() -= ZB_[j].transpose().lazyProduct(ZB_[j]);
+    rG.noalias() -= ZB_[j].transpose().lazyProduct(zr_[j]);
   }
   S_.compute(S);
   if (S_.info() != Eigen::Success) return false;
   dG = S_.solve(rG);
   dx.resize(n);
   for (std::size_t j = n; j-- > 0;) {
-    NodeVec z = zr[j] - ZB_[j] * dG;
-    if (j + 1 < n) z -= M_[j + 1].transpose() * dx[j + 1];
-    dx[j] = L_[j].matrixU().solve(z);
+    NodeVec z = zr_[j];
+    z.noalias() -= ZB_[j].lazyProduct(dG);
+    if (j + 1 < n) z.noalias() -= M_[j + 1].transpose().lazyProduct(dx[j + 1]);
+    dx[j].noalias() = Linv_[j].transpose().lazyProduct(z);
   }
   return dx.empty() || dx[0].allFinite();
 }
@@ -81,16 +115,20 @@ bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG)
 NodeMat WindowSystem::node_covariance(std::size_t k) const {
   // (H^-1)_kk = (A^-1)_kk + Y_k S^-1 Y_k^T with Y = A^-1 B. (A^-1)_kk = sum_{i >= k} W_i^T W_i over the
   // blocks W_i = (L^-1)_{ik} of the inverse factor: W_k = L_k^-1, W_i = -L_i^-1 M_i W_{i-1}.
-  const std::size_t n = L_.size();
-  NodeMat W = L_[k].matrixL().solve(NodeMat::Identity());
+  const std::size_t n = Linv_.size();
+  NodeMat W = Linv_[k];
   NodeMat Ainv = W.transpose().lazyProduct(W);
   for (std::size_t i = k + 1; i < n; ++i) {
-    W = -L_[i].matrixL().solve(M_[i].lazyProduct(W));
-    Ainv += W.transpose().lazyProduct(W);
+    const NodeMat MW = M_[i].lazyProduct(W);
+    W.noalias() = -Linv_[i].lazyProduct(MW);
+    Ainv.noalias() += W.transpose().lazyProduct(W);
   }
-  BorderMat Y = L_[n - 1].matrixU().solve(ZB_[n - 1]);  // back substitution of L^-1 B down to node k
-  for (std::size_t i = n - 1; i-- > k;)
-    Y = L_[i].matrixU().solve(ZB_[i] - M_[i + 1].transpose().lazyProduct(Y));
+  // Back substitution of L^-1 B down to node k.
+  BorderMat Y = Linv_[n - 1].transpose().lazyProduct(ZB_[n - 1]);
+  for (std::size_t i = n - 1; i-- > k;) {
+    const BorderMat rhs = ZB_[i] - M_[i + 1].transpose().lazyProduct(Y);
+    Y.noalias() = Linv_[i].transpose().lazyProduct(rhs);
+  }
   return Ainv + Y.lazyProduct(S_.solve(Y.transpose()));
 }
 

@@ -7,9 +7,13 @@
 // Solve by the block Cholesky factor of A (diagonal L_j, sub-diagonal M_j = E_{j-1}^T L_{j-1}^-T),
 // then the 4 x 4 Schur complement of the globals S = C - (L^-1 B)^T (L^-1 B): O(n) in the nodes,
 // about 4,000 flops per node, against O(n^3) dense or Ceres' sparse Cholesky with its per-solve set-up.
+// The diagonal factors are kept as their inverses L_j^-1 (by hand, inverse_cholesky): every use is
+// then a fixed-size product, where Eigen's triangular solves with a matrix right-hand side go through
+// its blocked GEMM kernels and cost several times more at 9 x 9 (measured: 3/4 of the solve).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include <array>
 #include <vector>
 
 namespace armtrack::est::detail {
@@ -78,9 +82,10 @@ class WindowSystem {
   std::vector<NodeVec> g_;
   GlobalVec gG_;
   // Factorisation of the last solve.
-  std::vector<Eigen::LLT<NodeMat>> L_;
+  std::vector<NodeMat> Linv_;  // L_j^-1
   std::vector<NodeMat> M_;
   std::vector<BorderMat> ZB_;  // L^-1 B, per node
+  std::vector<NodeVec> zr_;    // L^-1 (-g), per node
   Eigen::LLT<GlobalMat> S_;
 };
 
