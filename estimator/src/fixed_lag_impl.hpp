@@ -68,7 +68,7 @@ struct Hypothesis {
   double cost = 0.0;
   std::deque<std::optional<NodeMat>> cov;  ///< marginal covariances of the last solve
   WindowSystem system;                     ///< normal equations at the last solution
-  bool factored = false;                   ///< system factorised undamped (covariances)
+  bool factored = false;  ///< system factorised (at most slightly damped): the covariances' factor
 };
 
 }  // namespace detail
@@ -125,6 +125,9 @@ struct FixedLagSmoother::Impl {
   double length_weight = 1.0;  ///< graduated non-convexity: the length residual's weight in a first pass
   int rejections = 0;
   FixedLagStats stats;
+  // minimise()'s scratch, kept to spare an allocation per iteration.
+  std::vector<detail::NodeVec> dx_scratch;
+  std::deque<detail::NodeVec> x_scratch;
 };
 
 }  // namespace armtrack::est

@@ -232,11 +232,15 @@ void FixedLagSmoother::Impl::solve(Hypothesis& h, int max_iterations) {
 }
 
 double FixedLagSmoother::Impl::minimise(Hypothesis& h, int max_iterations) {
+  // The last accepted step is not linearised again: the system stays the one a step before the solution
+  // (within the convergence test's 10 um or 0.001 of cost of it, or one of max_iterations' steps), and
+  // the marginal covariances are read from it undamped (node_covariance; the damped factor of the step
+  // is not used: lambda diag(H) is large against the depth's information).
   double c = linearize(h);
   double lambda = 1e-4;
-  std::vector<NodeVec> dx;
+  std::vector<NodeVec>& dx = dx_scratch;
   GlobalVec dG;
-  std::deque<NodeVec> x_new;
+  std::deque<NodeVec>& x_new = x_scratch;
   for (int it = 0; it < max_iterations; ++it) {
     ++stats.iterations;
     double c_new = c;
@@ -254,14 +258,16 @@ double FixedLagSmoother::Impl::minimise(Hypothesis& h, int max_iterations) {
       lambda *= 10.0;
     }
     if (!accepted) break;
+    h.factored = false;  // the factor of a damped step
     lambda = std::max(lambda * 0.1, 1e-8);
     h.x.swap(x_new);
     h.G += dG;
     double step = 0.0;
     for (const NodeVec& d : dx) step = std::max(step, d.head<3>().lpNorm<Eigen::Infinity>());
     const double gain = c - c_new;
+    c = c_new;
+    if (gain < 1e-3 || step < 1e-5 || it + 1 == max_iterations) break;  // converged: 0.001 of cost, 10 um
     c = linearize(h);
-    if (gain < 1e-3 || step < 1e-5) break;  // converged: less than 0.001 of cost, or 10 um
   }
   return c;
 }

@@ -43,26 +43,29 @@ namespace {
 // The inverse of the lower Cholesky factor of a 9 x 9 matrix, by hand (window_system.hpp: why); false
 // when A is not positive definite.
 bool inverse_cholesky(const NodeMat& A, NodeMat& Linv) {
+  // Column by column, with each pivot's reciprocal computed once (a division costs 20 multiplications).
   NodeMat L = NodeMat::Zero();
+  NodeVec inv_diag;
   for (int c = 0; c < kNodeDim; ++c) {
     double d = A(c, c);
     for (int k = 0; k < c; ++k) d -= L(c, k) * L(c, k);
     if (!(d > 0.0)) return false;  // also NaN
     const double l = std::sqrt(d);
+    inv_diag(c) = 1.0 / l;
     L(c, c) = l;
     for (int r = c + 1; r < kNodeDim; ++r) {
       double s = A(r, c);
       for (int k = 0; k < c; ++k) s -= L(r, k) * L(c, k);
-      L(r, c) = s / l;
+      L(r, c) = s * inv_diag(c);
     }
   }
   Linv.setZero();
   for (int c = 0; c < kNodeDim; ++c) {
-    Linv(c, c) = 1.0 / L(c, c);
+    Linv(c, c) = inv_diag(c);
     for (int r = c + 1; r < kNodeDim; ++r) {
       double s = 0.0;
       for (int k = c; k < r; ++k) s -= L(r, k) * Linv(k, c);
-      Linv(r, c) = s / L(r, r);
+      Linv(r, c) = s * inv_diag(r);
     }
   }
   return true;

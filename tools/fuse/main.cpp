@@ -192,10 +192,10 @@ int main(int argc, char** argv) {
                  -(args->lag_s ? result.lagged_time_offset_s : result.time_offset_s) * 1000.0);
     if (args->lag_s) {
       const auto& l = result.lagged_stats;
-      std::fprintf(
-          stderr,
-          "  lagged track: L %.3f s, %ld solves, second roots tried %ld, switched %ld, restarts %ld\n",
-          options.fixed_lag.lag_s, l.solves, l.spawned, l.switched, l.restarts);
+      std::fprintf(stderr,
+                   "  lagged track: L %.3f s, %ld solves (%ld iterations), second roots tried %ld, switched "
+                   "%ld, restarts %ld\n",
+                   options.fixed_lag.lag_s, l.solves, l.iterations, l.spawned, l.switched, l.restarts);
     }
     if (states.empty()) {
       std::fprintf(stderr, "armtrack fuse: no state: the session has no usable detection\n");

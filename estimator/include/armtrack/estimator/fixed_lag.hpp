@@ -50,11 +50,17 @@ struct FixedLagOptions {
   double lag_s = 0.5;      ///< L: a sample's state is given once data up to t + L are in, s (0: at once)
   double window_s = 1.25;  ///< data kept in the window behind the newest node, s (at least L + 2 nodes)
   int node_stride = 4;     ///< IMU samples per node (4 at 100 Hz: 25 Hz)
-  int max_iterations = 4;  ///< Levenberg-Marquardt iterations per solve
+  /// Levenberg-Marquardt iterations per solve. Each node is solved again on every node while in the
+  /// window (~30 times), so a solve need not converge: 3 measured as accurate as 4 (bench-estimator
+  /// --lag-only, 15 sessions: mean RMSE 2.30 against 2.59 cm) at 3/4 of the cost.
+  int max_iterations = 3;
   double constraint_sigma_m = 0.006;  ///< std of the upper-arm length residual at each node, m
-  double gnc_sigma_factor = 3.0;  ///< first pass of each solve with the length std this much larger (1: none)
-  int gnc_iterations = 2;         ///< its iterations
-  bool orientation_error = true;  ///< estimate the orientation error eps at every node (ekf.hpp)
+  /// A first pass of each solve with the length std this much larger (graduated non-convexity; 1: none).
+  /// Off: from the previous solution it moved nothing but the cost (the same 15 sessions with 3.0: the
+  /// same states at 4 iterations, and 1/3 of the time).
+  double gnc_sigma_factor = 1.0;
+  int gnc_iterations = 2;          ///< its iterations
+  bool orientation_error = true;   ///< estimate the orientation error eps at every node (ekf.hpp)
   double orientation_tau_s = 0.0;  ///< its correlation time in the window, s (0: the tracker's)
   double gate_px = 30.0;      ///< detections further than this from the window's estimate are dropped, px
   double robust_scale = 2.5;  ///< Huber scale of the whitened reprojection residual
