@@ -10,6 +10,7 @@
 
 #include <sched.h>
 
+#include <sqlite3.h>
 #include <cerrno>
 #include <cstring>
 #include <random>
@@ -174,6 +175,28 @@ TEST(StoreFaults, store_made_read_only_while_recording_is_said_and_recording_goe
   EXPECT_EQ(after.size(), published) << "IMU samples published vs stored";
 }
 
+namespace {
+
+/// The middle leaf page of TABLE (SQLite's dbstat), 1-based; 0 if there is none. A page chosen by the
+/// file's size alone may hold an index or another table's rows as the schema grows.
+long middle_leaf_page(const fs::path& db, const char* table) {
+  sqlite3* h = nullptr;
+  std::vector<long> pages;
+  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    const char* sql = "SELECT pageno FROM dbstat WHERE name = ?1 AND pagetype = 'leaf' ORDER BY pageno";
+    if (sqlite3_prepare_v2(h, sql, -1, &st, nullptr) == SQLITE_OK) {
+      sqlite3_bind_text(st, 1, table, -1, SQLITE_STATIC);
+      while (sqlite3_step(st) == SQLITE_ROW) pages.push_back(sqlite3_column_int64(st, 0));
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(h);
+  return pages.empty() ? 0 : pages[pages.size() / 2];
+}
+
+}  // namespace
+
 TEST(StoreFaults, damaged_store_is_said_in_plain_words_and_export_recovers_what_is_readable) {
   TempDir dir("damaged");
   const auto sim = simulate(dir.path, 30);
@@ -189,11 +212,12 @@ TEST(StoreFaults, damaged_store_is_said_in_plain_words_and_export_recovers_what_
   {
     // A page in the middle of the file overwritten with garbage (the same garbage every run).
     std::fstream f(db, std::ios::in | std::ios::out | std::ios::binary);
-    const auto pages = fs::file_size(db) / 4096;
+    const auto page = middle_leaf_page(db, "imu_samples");
+    ASSERT_GT(page, 0) << "no leaf page of imu_samples in " << db;
     std::mt19937 rng(19);
     std::vector<char> garbage(4096);
     for (auto& c : garbage) c = static_cast<char>(rng());
-    f.seekp(static_cast<std::streamoff>(pages / 2 * 4096));
+    f.seekp(static_cast<std::streamoff>((page - 1) * 4096));
     f.write(garbage.data(), static_cast<std::streamsize>(garbage.size()));
   }
   const std::string list = run_command(exe("sessions") + " list --db " + db.string(), &rc);
