@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "fleet.hpp"
 #include "scenario.hpp"
 
 using namespace armtrack;
@@ -40,7 +41,8 @@ struct BenchOptions {
   double backfill_min = 30.0;  // minutes of the session sent by backfill
   double trickle = 0.25;       // s: armtrack home --trickle
   double delay_ms = 40.0, jitter_ms = 10.0, loss = 0.02, uplink_kbit = 2000.0;
-  std::string keep;  // folder kept with the stores and logs ("": a temporary one, removed)
+  bench_link::FleetOptions fleet{0};  // --homes N: the fleet part instead of the parts above
+  std::string keep;                   // folder kept with the stores and logs ("": a temporary one, removed)
 };
 
 const char* const kSecure = "pat-bench-1";
@@ -269,6 +271,12 @@ int main(int argc, char** argv) {
   opts.add("jitter", o.jitter_ms, "ms: +- jitter of that delay");
   opts.add("loss", o.loss, "fraction of frames lost each way");
   opts.add("uplink", o.uplink_kbit, "kbit/s: each home's uplink");
+  opts.add("homes", o.fleet.homes,
+           "the fleet part instead: this many homes (each a real armtrack home) into one hospital; 0 = the "
+           "parts above");
+  opts.add("home-namespaces", o.fleet.namespaces,
+           "with --homes: home namespaces (NATs) they are spread over");
+  opts.add("fleet-session", o.fleet.session, "with --homes: s of each home's session");
   opts.add("keep", o.keep, "folder to keep the stores and logs in (default: a temporary one, removed)");
   if (auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
@@ -282,6 +290,13 @@ int main(int argc, char** argv) {
   fs::create_directories(dir);
   int rc = 0;
   try {
+    if (o.fleet.homes > 0) {
+      o.fleet.delay_ms = o.delay_ms, o.fleet.jitter_ms = o.jitter_ms, o.fleet.loss = o.loss;
+      o.fleet.uplink_kbit = o.uplink_kbit;
+      rc = bench_link::run_fleet(o.fleet, dir.string());
+      if (o.keep.empty()) fs::remove_all(dir);
+      return rc;
+    }
     wanemu::TestbedOptions t;
     t.homes = 3;
     t.up = {o.delay_ms, o.jitter_ms, o.loss, o.uplink_kbit, 64 * 1024};

@@ -162,6 +162,13 @@ void HomeLink::forward() {
   while (!stop_) {
     try {
       forward_once();
+    } catch (const store::StoreError& e) {
+      // Read again through a new connection: one opened while the recorder was still creating the
+      // file kept reading it as "malformed" although the file was sound (seen with 20 homes starting
+      // at once on a loaded machine). A new forwarder resumes from the hospital's marks.
+      log_(std::string("store-and-forward: ") + e.what() + " (the store is opened again in 1 s)");
+      forwarder_.reset();
+      std::this_thread::sleep_for(1s);
     } catch (const std::exception& e) {
       // The store busy or damaged, a DDS call refused: said, then tried again; nothing is lost, the
       // hospital's marks say where to resume.
