@@ -185,6 +185,10 @@ void HomeLink::forward_once() {
       next_try_ns_ = now_ns + 1'000'000'000;
       std::error_code ec;
       if (std::filesystem::exists(o_.db, ec)) try {
+          // Only once the recorder has committed the store's schema: a read-write open of the file it
+          // has just made, still empty, would create the schema beside it (armtrack's Database
+          // initialises an empty file), and the two connections fell out.
+          (void)store::Database(o_.db, store::OpenOptions::watcher()).list_sessions();
           forwarder_ = std::make_unique<Forwarder>(o_.db, o_.patient, o_.forward);
           log_("reading the home's store " + o_.db);
         } catch (const std::exception& e) {
