@@ -2,6 +2,7 @@
 #include <armtrack/link/forwarder.hpp>
 
 #include <algorithm>
+#include <chrono>
 
 namespace armtrack::link {
 
@@ -21,8 +22,18 @@ bool same_totals(const store::Manifest& a, const store::Manifest& b) {
 
 }  // namespace
 
+// Batch ids count on from the wall clock's nanoseconds, not from 1: the hospital's receipts name a
+// batch by its id, and a receipt still on its way for the batch of an earlier forwarder of this home
+// (a link restarted, a store opened again) must not pass for one of this forwarder's batches (seen:
+// a batch whose write had failed taken as received, its stream then waiting for it for ever).
 Forwarder::Forwarder(const std::filesystem::path& db, std::string patient, ForwarderOptions o)
-    : source_(db), patient_(std::move(patient)), o_(o), window_(o.flow) {}
+    : source_(db),
+      patient_(std::move(patient)),
+      o_(o),
+      window_(o.flow),
+      next_batch_id_(static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                    std::chrono::system_clock::now().time_since_epoch())
+                                                    .count())) {}
 
 Forwarder::Session* Forwarder::by_id(const std::string& session_id) {
   for (auto& [key, s] : sessions_)
