@@ -10,6 +10,8 @@
 //  3. Backfill: a --backfill-min minute session recorded while offline (armtrack sim, imported into
 //     home 3's store), then sent by armtrack home-link: time to complete, rows and bits per second.
 //  Every session compared at the end with the home's, stream by stream (rows, checksums): loss.
+//  --homes N --home-namespaces M instead runs the fleet (fleet.cpp): N real homes behind M NATs into one
+//  hospital, deadline misses and loss per patient, the hospital's CPU per patient.
 // Needs root (network namespaces). Exits 1 when a target is missed, 2 when it cannot run.
 #include <armtrack/live/options.hpp>
 #include <armtrack/store/database.hpp>
