@@ -1,4 +1,4 @@
-// armtrack-recorder [--db FILE] [--patient CODE | --all] [--commit-ms N] [--queue N]
+// armtrack-recorder [--db FILE] [--patient CODE | --all] [--commit-ms N] [--queue N] [--cache-mib N]
 // Records every armtrack topic of one patient partition (or all patients') into the session store.
 // A session opens with its SessionInfo (transient-local: a late recorder still gets it), closes
 // with SESSION_CLOSED or when its writers leave; samples of unknown sessions are counted, not stored.
@@ -21,6 +21,7 @@
 #include <map>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "convert.hpp"
 
@@ -33,10 +34,12 @@ struct Args {
   bool all = false;
   int commit_ms = 100;         ///< commit interval, ms
   std::size_t queue = 200000;  ///< samples held in memory at most
+  int cache_mib = 0;           ///< SQLite page cache bound; 0 = by partition (store::OpenOptions)
 };
 
 constexpr const char* kUsage =
-    "usage: armtrack-recorder [--db FILE] (--patient CODE | --all) [--commit-ms N] [--queue N]\n";
+    "usage: armtrack-recorder [--db FILE] (--patient CODE | --all) [--commit-ms N] [--queue N]\n"
+    "                         [--cache-mib N]   SQLite page cache, MiB (default 8; 64 with --all)\n";
 
 bool parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
@@ -48,15 +51,21 @@ bool parse(int argc, char** argv, Args& a) {
       a.patient = argv[++i];
     else if (s == "--all")
       a.all = true;
-    else if ((s == "--commit-ms" || s == "--queue") && has) {
+    else if ((s == "--commit-ms" || s == "--queue" || s == "--cache-mib") && has) {
       char* end = nullptr;
       const long v = std::strtol(argv[++i], &end, 10);
       if (end == argv[i] || *end != '\0' || v <= 0)
         return std::fprintf(stderr, "armtrack-recorder: %s expected a positive whole number, got '%s'\n",
                             s.c_str(), argv[i]),
                false;
+      if ((s == "--commit-ms" || s == "--cache-mib") && v > 1000000)
+        return std::fprintf(stderr, "armtrack-recorder: %s expected at most 1000000, got '%s'\n", s.c_str(),
+                            argv[i]),
+               false;
       if (s == "--commit-ms")
         a.commit_ms = static_cast<int>(v);
+      else if (s == "--cache-mib")
+        a.cache_mib = static_cast<int>(v);
       else
         a.queue = static_cast<decltype(a.queue)>(v);
     } else
@@ -88,11 +97,13 @@ class Recorder {
         t_imu_(qos::make_topic<armtrack_msg_ImuSample>(participant_)),
         t_det_(qos::make_topic<armtrack_msg_Detection>(participant_)),
         t_arm_(qos::make_topic<armtrack_msg_ArmState>(participant_)),
+        t_lagged_(qos::make_topic<armtrack_msg_ArmState>(participant_, qos::Stream::kArmStateLagged)),
         t_health_(qos::make_topic<armtrack_msg_NodeHealth>(participant_)),
         r_info_(qos::make_reader(sub_, t_info_)),
         r_imu_(qos::make_reader(sub_, t_imu_)),
         r_det_(qos::make_reader(sub_, t_det_)),
         r_arm_(qos::make_reader(sub_, t_arm_)),
+        r_lagged_(qos::make_reader(sub_, t_lagged_, qos::Stream::kArmStateLagged)),
         r_health_(qos::make_reader(sub_, t_health_)) {}
 
   void poll() {
@@ -100,6 +111,7 @@ class Recorder {
     take(r_imu_, imu_);
     take(r_det_, det_);
     take(r_arm_, arm_);
+    take(r_lagged_, lagged_, true);
     take_health();
   }
   std::uint64_t unknown() const { return unknown_; }
@@ -137,8 +149,9 @@ class Recorder {
     }
   }
 
+  // lagged: ArmStates of the fixed-lag track, into the session's store track "lagged".
   template <class T>
-  void take(dds::Reader<T>& reader, std::vector<dds::Sample<T>>& got) {
+  void take(dds::Reader<T>& reader, std::vector<dds::Sample<T>>& got, bool lagged = false) {
     while (reader.take(got, 256) > 0) {
       const std::int64_t t_recv = now_ns();
       for (const auto& s : got) {
@@ -148,8 +161,15 @@ class Recorder {
           ++unknown_;
           continue;
         }
-        if (!admit(*key, s.data, t_recv)) continue;                 // refused by the gate, counted there
-        writer_.append(*key, recorder::to_record(s.data, t_recv));  // a full queue: counted as dropped
+        if (!admit(*key, s.data, t_recv)) continue;  // refused by the gate, counted there
+        // A full queue: counted as dropped.
+        if constexpr (std::is_same_v<T, armtrack_msg_ArmState>) {
+          if (lagged) {
+            writer_.append_lagged(*key, recorder::to_record(s.data, t_recv), s.data.lag_s);
+            continue;
+          }
+        }
+        writer_.append(*key, recorder::to_record(s.data, t_recv));
       }
       got.clear();
     }
@@ -215,15 +235,17 @@ class Recorder {
   dds::Topic<armtrack_msg_ImuSample> t_imu_;
   dds::Topic<armtrack_msg_Detection> t_det_;
   dds::Topic<armtrack_msg_ArmState> t_arm_;
+  dds::Topic<armtrack_msg_ArmState> t_lagged_;  // the fixed-lag track (issue #16)
   dds::Topic<armtrack_msg_NodeHealth> t_health_;
   dds::Reader<armtrack_msg_SessionInfo> r_info_;
   dds::Reader<armtrack_msg_ImuSample> r_imu_;
   dds::Reader<armtrack_msg_Detection> r_det_;
   dds::Reader<armtrack_msg_ArmState> r_arm_;
+  dds::Reader<armtrack_msg_ArmState> r_lagged_;
   dds::Reader<armtrack_msg_NodeHealth> r_health_;
   std::vector<dds::Sample<armtrack_msg_ImuSample>> imu_;
   std::vector<dds::Sample<armtrack_msg_Detection>> det_;
-  std::vector<dds::Sample<armtrack_msg_ArmState>> arm_;
+  std::vector<dds::Sample<armtrack_msg_ArmState>> arm_, lagged_;
   std::map<std::string, store::SessionKey> open_by_patient_;
   std::uint64_t unknown_ = 0;
   std::map<store::SessionKey, Gates> gates_;
@@ -242,13 +264,18 @@ int main(int argc, char** argv) {
     store::WriterOptions wo;
     wo.commit_interval = std::chrono::milliseconds(a.commit_ms);
     wo.queue_capacity = a.queue;
+    // One patient's recorder (at home) needs a small page cache; every patient's (a hospital) more.
+    wo.open.cache_mib = a.cache_mib > 0 ? a.cache_mib
+                        : a.all         ? store::OpenOptions::kManyPatientsCacheMib
+                                        : store::OpenOptions::kHomeCacheMib;
     const auto path = a.db.empty() ? store::default_db_path() : std::filesystem::path(a.db);
     store::SessionWriter writer(path, wo);
     std::printf(
         "armtrack-recorder %s: db %s, partition %s, commit every %d ms, queue %zu samples "
-        "(when full: newest dropped and counted)\n",
+        "(when full: newest dropped and counted), page cache %d MiB\n",
         kVersion, path.c_str(),
-        a.all ? qos::kAllPatientsPartition : qos::patient_partition(a.patient).c_str(), a.commit_ms, a.queue);
+        a.all ? qos::kAllPatientsPartition : qos::patient_partition(a.patient).c_str(), a.commit_ms, a.queue,
+        wo.open.cache_mib);
     if (writer.recovered_sessions() > 0)
       std::printf("marked %d session(s) left open by a previous recorder as interrupted\n",
                   writer.recovered_sessions());

@@ -86,7 +86,10 @@ Database::Database(const fs::path& file, const OpenOptions& options) : path_(fil
   }
   int flags = options.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   if (!exists) flags |= SQLITE_OPEN_CREATE;
-  flags |= SQLITE_OPEN_NOMUTEX;
+  // Serialized mode: SessionWriter::open_session reads on the writer's connection from the caller's
+  // thread while the writer thread may be inside a batch; with NOMUTEX that interleaving corrupted
+  // the file (a writer opening 18 sessions while writing left btree pages malformed).
+  flags |= SQLITE_OPEN_FULLMUTEX;
   const int rc = sqlite3_open_v2(file.c_str(), &db_, flags, nullptr);
   try {
     if (rc != SQLITE_OK)
@@ -171,9 +174,14 @@ void Database::prepare_schema(const OpenOptions& options) {
                        "'); is the folder writable?");
   }
   detail::exec(db_, options.synchronous_full ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
-  // Many patients' sessions interleave: every session's index leaves stay hot in a 64 MiB cache, and
-  // checkpoints (the only fsyncs with synchronous=NORMAL) come every ~16 MiB of WAL, not every 4 MiB.
-  detail::exec(db_, "PRAGMA cache_size=-65536");
+  // The page cache's bound (OpenOptions::cache_mib; negative cache_size is KiB). Checkpoints (the
+  // only fsyncs with synchronous=NORMAL) come every ~16 MiB of WAL, not every 4 MiB.
+  if (options.cache_mib <= 0)
+    throw StoreError(path_.string() + ": expected a page cache of at least 1 MiB, got " +
+                     std::to_string(options.cache_mib) + " MiB");
+  detail::exec(
+      db_,
+      ("PRAGMA cache_size=-" + std::to_string(static_cast<long long>(options.cache_mib) * 1024)).c_str());
   detail::exec(db_, "PRAGMA wal_autocheckpoint=4000");
   if (detail::query_int(db_, "PRAGMA application_id") == kApplicationId) {
     migrate(detail::query_int(db_, "PRAGMA user_version"));

@@ -55,6 +55,13 @@ struct OpenOptions {
   bool caller_holds_recorder_lock = false;        ///< recover open sessions even though FILE.lock is held
   bool recover_open_sessions = true;  ///< mark sessions left open as interrupted (false: another store
                                       ///< owns their state, as a home owns the hospital's copy)
+  /// Bound of SQLite's page cache (PRAGMA cache_size), MiB: it fills up to this as the store grows
+  /// and is held for as long as the connection is open. One patient's recorder appends to a few
+  /// index leaves and needs little; a store many patients' sessions interleave in (a hospital
+  /// recorder of every partition) keeps each session's leaves hot in a larger one.
+  int cache_mib = kHomeCacheMib;
+  static constexpr int kHomeCacheMib = 8;
+  static constexpr int kManyPatientsCacheMib = 64;
 
   /// Looking at a store a recorder may be writing right now: the file must exist, nothing is
   /// written, no integrity check (it would read the whole file on every look).
@@ -105,7 +112,8 @@ class Database {
                                           std::int64_t to_ns = INT64_MAX) const;
   std::vector<HealthRecord> health(SessionKey key) const;
   std::vector<TrackRow> tracks(SessionKey key) const;
-  /// The track of that name, or the newest one when `name` is empty; nullopt when none.
+  /// The track of that name, or when `name` is empty the newest one other than "lagged" (a re-fusion,
+  /// else "live"); nullopt when none.
   std::optional<TrackRow> track(SessionKey key, const std::string& name = "live") const;
   std::vector<ArmStateRecord> arm_states(std::int64_t track_id, std::int64_t from_ns = INT64_MIN,
                                          std::int64_t to_ns = INT64_MAX) const;
