@@ -27,19 +27,6 @@ using wanemu::bin;
 
 namespace {
 
-std::int64_t wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-double since_s(std::int64_t t0) { return static_cast<double>(wall_ns() - t0) * 1e-9; }
-
-void must(const std::string& cmd) {
-  int rc = 0;
-  const std::string out = wanemu::Testbed::shell(cmd, &rc);
-  if (rc != 0) throw std::runtime_error("'" + cmd + "' failed: " + out);
-}
-
 // The machine's CPU time so far (/proc/stat): busy and in all, in clock ticks.
 std::pair<double, double> machine_ticks() {
   std::istringstream in(wanemu::read_file("/proc/stat"));

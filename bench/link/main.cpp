@@ -33,6 +33,9 @@
 using namespace armtrack;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
+using bench_link::must;
+using bench_link::since_s;
+using bench_link::wall_ns;
 using wanemu::bin;
 
 namespace {
@@ -50,19 +53,6 @@ struct BenchOptions {
 const char* const kSecure = "pat-bench-1";
 const char* const kPlain = "pat-bench-2";
 const char* const kBackfill = "pat-bench-3";
-
-std::int64_t wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-double since_s(std::int64_t t0) { return static_cast<double>(wall_ns() - t0) * 1e-9; }
-
-void must(const std::string& cmd) {
-  int rc = 0;
-  const std::string out = wanemu::Testbed::shell(cmd, &rc);
-  if (rc != 0) throw std::runtime_error("'" + cmd + "' failed: " + out);
-}
 
 // Bytes home k's uplink has carried so far (home -> hospital).
 double uplink_bytes(wanemu::Testbed& tb, int k) {
