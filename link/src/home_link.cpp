@@ -162,6 +162,13 @@ void HomeLink::forward() {
   while (!stop_) {
     try {
       forward_once();
+    } catch (const store::StoreError& e) {
+      // Read again through a new connection: one opened while the recorder was still creating the
+      // file kept reading it as "malformed" although the file was sound (seen with 20 homes starting
+      // at once on a loaded machine). A new forwarder resumes from the hospital's marks.
+      log_(std::string("store-and-forward: ") + e.what() + " (the store is opened again in 1 s)");
+      forwarder_.reset();
+      std::this_thread::sleep_for(1s);
     } catch (const std::exception& e) {
       // The store busy or damaged, a DDS call refused: said, then tried again; nothing is lost, the
       // hospital's marks say where to resume.
@@ -178,6 +185,10 @@ void HomeLink::forward_once() {
       next_try_ns_ = now_ns + 1'000'000'000;
       std::error_code ec;
       if (std::filesystem::exists(o_.db, ec)) try {
+          // Only once the recorder has committed the store's schema: a read-write open of the file it
+          // has just made, still empty, would create the schema beside it (armtrack's Database
+          // initialises an empty file), and the two connections fell out.
+          (void)store::Database(o_.db, store::OpenOptions::watcher()).list_sessions();
           forwarder_ = std::make_unique<Forwarder>(o_.db, o_.patient, o_.forward);
           log_("reading the home's store " + o_.db);
         } catch (const std::exception& e) {
