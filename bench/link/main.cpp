@@ -10,6 +10,8 @@
 //  3. Backfill: a --backfill-min minute session recorded while offline (armtrack sim, imported into
 //     home 3's store), then sent by armtrack home-link: time to complete, rows and bits per second.
 //  Every session compared at the end with the home's, stream by stream (rows, checksums): loss.
+//  --homes N --home-namespaces M instead runs the fleet (fleet.cpp): N real homes behind M NATs into one
+//  hospital, deadline misses and loss per patient, the hospital's CPU per patient.
 // Needs root (network namespaces). Exits 1 when a target is missed, 2 when it cannot run.
 #include <armtrack/live/options.hpp>
 #include <armtrack/store/database.hpp>
@@ -25,11 +27,15 @@
 #include <thread>
 #include <vector>
 
+#include "fleet.hpp"
 #include "scenario.hpp"
 
 using namespace armtrack;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
+using bench_link::must;
+using bench_link::since_s;
+using bench_link::wall_ns;
 using wanemu::bin;
 
 namespace {
@@ -40,25 +46,13 @@ struct BenchOptions {
   double backfill_min = 30.0;  // minutes of the session sent by backfill
   double trickle = 0.25;       // s: armtrack home --trickle
   double delay_ms = 40.0, jitter_ms = 10.0, loss = 0.02, uplink_kbit = 2000.0;
-  std::string keep;  // folder kept with the stores and logs ("": a temporary one, removed)
+  bench_link::FleetOptions fleet{0};  // --homes N: the fleet part instead of the parts above
+  std::string keep;                   // folder kept with the stores and logs ("": a temporary one, removed)
 };
 
 const char* const kSecure = "pat-bench-1";
 const char* const kPlain = "pat-bench-2";
 const char* const kBackfill = "pat-bench-3";
-
-std::int64_t wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-double since_s(std::int64_t t0) { return static_cast<double>(wall_ns() - t0) * 1e-9; }
-
-void must(const std::string& cmd) {
-  int rc = 0;
-  const std::string out = wanemu::Testbed::shell(cmd, &rc);
-  if (rc != 0) throw std::runtime_error("'" + cmd + "' failed: " + out);
-}
 
 // Bytes home k's uplink has carried so far (home -> hospital).
 double uplink_bytes(wanemu::Testbed& tb, int k) {
@@ -269,6 +263,12 @@ int main(int argc, char** argv) {
   opts.add("jitter", o.jitter_ms, "ms: +- jitter of that delay");
   opts.add("loss", o.loss, "fraction of frames lost each way");
   opts.add("uplink", o.uplink_kbit, "kbit/s: each home's uplink");
+  opts.add("homes", o.fleet.homes,
+           "the fleet part instead: this many homes (each a real armtrack home) into one hospital; 0 = the "
+           "parts above");
+  opts.add("home-namespaces", o.fleet.namespaces,
+           "with --homes: home namespaces (NATs) they are spread over");
+  opts.add("fleet-session", o.fleet.session, "with --homes: s of each home's session");
   opts.add("keep", o.keep, "folder to keep the stores and logs in (default: a temporary one, removed)");
   if (auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
@@ -282,6 +282,13 @@ int main(int argc, char** argv) {
   fs::create_directories(dir);
   int rc = 0;
   try {
+    if (o.fleet.homes > 0) {
+      o.fleet.delay_ms = o.delay_ms, o.fleet.jitter_ms = o.jitter_ms, o.fleet.loss = o.loss;
+      o.fleet.uplink_kbit = o.uplink_kbit;
+      rc = bench_link::run_fleet(o.fleet, dir.string());
+      if (o.keep.empty()) fs::remove_all(dir);
+      return rc;
+    }
     wanemu::TestbedOptions t;
     t.homes = 3;
     t.up = {o.delay_ms, o.jitter_ms, o.loss, o.uplink_kbit, 64 * 1024};
