@@ -19,7 +19,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <thread>
 
@@ -110,6 +112,28 @@ double wrist_rmse_cm(const std::vector<store::ArmStateRecord>& states, const io:
 
 }  // namespace
 
+namespace {
+
+/// ARGV run through the shell with its stderr into LOG.
+std::vector<std::string> logged(const std::vector<std::string>& argv, const fs::path& log) {
+  std::string cmd = "exec";
+  for (const auto& a : argv) cmd += " '" + a + "'";
+  return {"/bin/sh", "-c", cmd + " 2>'" + log.string() + "'"};
+}
+
+/// The count from a live-feed log's last line, "armtrack-live-feed: N samples published ...".
+std::size_t published(const fs::path& log) {
+  std::ifstream f(log);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const auto at = text.rfind("armtrack-live-feed: ");
+  unsigned long long n = 0;
+  if (at == std::string::npos || std::sscanf(text.c_str() + at, "armtrack-live-feed: %llu", &n) != 1)
+    ADD_FAILURE() << "no published count in " << log << ":\n" << text;
+  return static_cast<std::size_t>(n);
+}
+
+}  // namespace
+
 TEST(RecordPlayback, live_session_is_recorded_whole_and_its_playback_fuses_to_the_same_states) {
   const fs::path dir = "/tmp/armtrack-recplay-test-" + std::to_string(::getpid());
   fs::remove_all(dir);
@@ -128,8 +152,13 @@ TEST(RecordPlayback, live_session_is_recorded_whole_and_its_playback_fuses_to_th
     Process opener({exe("session"), "start", "--patient", patient, "--subject",
                     (dir / "subject.yaml").string(), "--camera", (dir / "camera.yaml").string()});
     Process fusion({exe("fusion-node"), "--patients", patient});
-    Process imu({exe("live-feed"), "--session", dir.string(), "--patients", patient, "--imu"});
-    Process vision({exe("live-feed"), "--session", dir.string(), "--patients", patient, "--detections"});
+    // The feeds' logs say how many samples they published: a feed stalled over 50 ms by a loaded
+    // machine skips what is long past, and the recorder must store what was published.
+    Process imu(logged({exe("live-feed"), "--session", dir.string(), "--patients", patient, "--imu"},
+                       dir / "imu-feed.log"));
+    Process vision(
+        logged({exe("live-feed"), "--session", dir.string(), "--patients", patient, "--detections"},
+               dir / "det-feed.log"));
     ASSERT_EQ(imu.wait(60s), 0) << "the IMU feed failed";
     ASSERT_EQ(vision.wait(10s), 0) << "the detection feed failed";
     std::this_thread::sleep_for(500ms);  // the last states reach the recorder
@@ -153,8 +182,12 @@ TEST(RecordPlayback, live_session_is_recorded_whole_and_its_playback_fuses_to_th
   const auto imu = d.imu(closed->key);
   const auto det = d.detections(closed->key);
   // Every sample the feeds published (reliable QoS, a recorder that keeps up): nothing lost.
-  EXPECT_EQ(imu.size(), folder.imu.size());
-  EXPECT_EQ(det.size(), folder.detections.size());
+  const auto imu_published = published(dir / "imu-feed.log");
+  const auto det_published = published(dir / "det-feed.log");
+  EXPECT_EQ(imu.size(), imu_published);
+  EXPECT_EQ(det.size(), det_published);
+  EXPECT_GE(imu_published, folder.imu.size() * 95 / 100) << "the IMU feed skipped most of the session";
+  EXPECT_GE(det_published, folder.detections.size() * 95 / 100) << "the detection feed skipped most of it";
   for (size_t i = 1; i < imu.size(); ++i)
     ASSERT_GT(imu[i].t_meas_ns, imu[i - 1].t_meas_ns) << "IMU row " << i;
   // Measurement times kept: the spacing of imu.csv, to the nanosecond of the feed's rounding.
