@@ -1,5 +1,7 @@
 #include "html.hpp"
 
+#include <armtrack/store/report.hpp>
+
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -7,32 +9,7 @@
 
 namespace armtrack::portal::detail {
 
-std::string esc(std::string_view text) {
-  std::string o;
-  o.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      case '\'':
-        o += "&#39;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
+std::string esc(std::string_view text) { return store::html_escape(text); }
 
 std::string num(const char* format, double v) {
   if (!std::isfinite(v)) return "\xE2\x80\x93";

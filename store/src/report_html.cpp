@@ -9,7 +9,33 @@
 #include "svg_plot.hpp"
 
 namespace armtrack::store {
-using detail::html_escape;
+
+std::string html_escape(std::string_view text) {
+  std::string o;
+  o.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      case '\'':
+        o += "&#39;";
+        break;
+      default:
+        o += c;
+    }
+  }
+  return o;
+}
 
 namespace {
 

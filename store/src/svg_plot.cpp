@@ -1,5 +1,7 @@
 #include "svg_plot.hpp"
 
+#include <armtrack/store/report.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,29 +25,6 @@ double nice_step(double span, int target) {
 }
 
 }  // namespace
-
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
 
 std::string line_plot(const std::vector<Series>& series, const std::vector<Band>& bands,
                       const PlotOptions& o) {

@@ -29,6 +29,5 @@ std::string line_plot(const std::vector<Series>& series, const std::vector<Band>
                       const PlotOptions& options);
 
 /// "&", "<", ">" and quotes escaped for HTML text and attributes.
-std::string html_escape(const std::string& s);
 
 }  // namespace armtrack::store::detail

@@ -175,3 +175,9 @@ TEST_F(StoreExport, report_is_self_contained_html_with_plots_and_matching_json) 
 
 }  // namespace
 }  // namespace armtrack::store
+
+TEST(StoreHtml, escapes_text_and_both_kinds_of_attribute_quotes) {
+  EXPECT_EQ(armtrack::store::html_escape("a<b>&\"c\"'d'"), "a&lt;b&gt;&amp;&quot;c&quot;&#39;d&#39;");
+  EXPECT_EQ(armtrack::store::html_escape("refusion-1"), "refusion-1");
+  EXPECT_EQ(armtrack::store::html_escape(""), "");
+}

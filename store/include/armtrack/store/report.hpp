@@ -6,6 +6,7 @@
 #include <armtrack/store/metrics.hpp>
 
 #include <string>
+#include <string_view>
 
 namespace armtrack::store {
 
@@ -14,6 +15,10 @@ std::string metrics_json(const SessionData& data, const SessionMetrics& metrics,
 
 /// The HTML page as a string.
 std::string report_html(const SessionData& data, const SessionMetrics& metrics, const DataQuality& quality);
+
+/// TEXT with & < > " and ' escaped: safe in HTML text and in attribute values quoted either way (the
+/// report's and the portal's pages share it).
+std::string html_escape(std::string_view text);
 
 /// Writes `text` to `file`; StoreError naming the file when it cannot.
 void write_text_file(const std::filesystem::path& file, const std::string& text);
