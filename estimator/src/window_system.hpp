@@ -86,7 +86,9 @@ class WindowSystem {
   std::vector<NodeMat> M_;
   std::vector<BorderMat> ZB_;  // L^-1 B, per node
   std::vector<NodeVec> zr_;    // L^-1 (-g), per node
-  Eigen::LLT<GlobalMat> S_;
+  // Computed once on the identity so that it is never moved or copied with Eigen's uninitialised
+  // ComputationInfo (UBSan: "not a valid value for type 'ComputationInfo'").
+  Eigen::LLT<GlobalMat> S_{GlobalMat::Identity()};
 };
 
 }  // namespace armtrack::est::detail

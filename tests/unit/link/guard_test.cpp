@@ -169,7 +169,12 @@ TEST(LinkGuard, closes_garbage_and_slow_senders_while_a_homes_messages_reach_cyc
   for (int i = 0; i < 100 && cyclone.size() < m.size(); ++i) std::this_thread::sleep_for(20ms);
   EXPECT_EQ(cyclone.size(), m.size());
   EXPECT_TRUE(closed_within(slow, 3000ms)) << "a slow sender kept open";
-  const auto st = guard.stats();
+  // The guard counts a closing just after it closes: the client may see the close first.
+  auto st = guard.stats();
+  for (int i = 0; i < 100 && (st.closed_slow < 1 || st.closed_not_dds < 3); ++i) {
+    std::this_thread::sleep_for(10ms);
+    st = guard.stats();
+  }
   EXPECT_EQ(st.closed_not_dds, 3u);
   EXPECT_EQ(st.closed_slow, 1u);
   EXPECT_EQ(st.messages, 1u);
