@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <utility>
+#include <vector>
 
 namespace armtrack::est {
 namespace {
@@ -98,9 +99,17 @@ TEST(FixedLag, noise_free_circle_gives_the_truth) {
 }
 
 TEST(FixedLag, lagged_track_beats_the_causal_one_without_jumps_and_is_given_lag_s_late) {
-  for (const auto& [pattern, seed] :
-       {std::pair{io::SimPattern::kCircle, 1}, std::pair{io::SimPattern::kCircle, 3},
-        std::pair{io::SimPattern::kRectangle, 2}, std::pair{io::SimPattern::kReach, 3}}) {
+#ifdef ARMTRACK_SANITIZED
+  // Unoptimised under ASan + UBSan the smoother is ~100x slower: one session checks its memory and
+  // behaviour there; the release suite runs all four.
+  const std::vector<std::pair<io::SimPattern, int>> sessions{{io::SimPattern::kCircle, 1}};
+#else
+  const std::vector<std::pair<io::SimPattern, int>> sessions{{io::SimPattern::kCircle, 1},
+                                                             {io::SimPattern::kCircle, 3},
+                                                             {io::SimPattern::kRectangle, 2},
+                                                             {io::SimPattern::kReach, 3}};
+#endif
+  for (const auto& [pattern, seed] : sessions) {
     const auto sim = session(pattern, static_cast<std::uint64_t>(seed), 20.0);
     const LagRun r = run(sim, 0.5);
     const Scores c = score(r.causal, sim.session.truth, 1.0), l = score(r.lagged, sim.session.truth, 1.0);
