@@ -100,15 +100,14 @@ TEST(FixedLag, noise_free_circle_gives_the_truth) {
 
 TEST(FixedLag, lagged_track_beats_the_causal_one_without_jumps_and_is_given_lag_s_late) {
 #ifdef ARMTRACK_SANITIZED
-  // Unoptimised under ASan + UBSan the smoother is ~100x slower: one session checks its memory and
-  // behaviour there; the release suite runs all four.
-  const std::vector<std::pair<io::SimPattern, int>> sessions{{io::SimPattern::kCircle, 1}};
-#else
+  // Unoptimised under ASan + UBSan one 20 s session takes minutes; the smoother's code runs there in
+  // the other two FixedLag tests, and this one's accuracy checks in the release suite.
+  GTEST_SKIP() << "accuracy over four sessions: too slow unoptimised under the sanitizers";
+#endif
   const std::vector<std::pair<io::SimPattern, int>> sessions{{io::SimPattern::kCircle, 1},
                                                              {io::SimPattern::kCircle, 3},
                                                              {io::SimPattern::kRectangle, 2},
                                                              {io::SimPattern::kReach, 3}};
-#endif
   for (const auto& [pattern, seed] : sessions) {
     const auto sim = session(pattern, static_cast<std::uint64_t>(seed), 20.0);
     const LagRun r = run(sim, 0.5);
