@@ -64,18 +64,20 @@ describe('the live page in a browser', () => {
   it('resumes after a dropped stream within 2 s with no missing sequence number', async () => {
     const before = await page.evaluate(() => ({ opens: window.armtrackLive.opens, gaps: window.armtrackLive.gaps }));
     await page.waitForFunction((n) => window.armtrackLive.opens >= n + 2, before.opens, { timeout: 15000 });  // two drops by the server
-    // And one by the network: the browser goes offline for a second.
+    // And the network: the browser goes offline for a second. Chromium may or may not drop a loopback
+    // stream for it; either way the states must come again, none missing.
     await b.context.setOffline(true);
     await sleep(1000);
     await b.context.setOffline(false);
-    await sleep(2500);
+    const received = await page.evaluate(() => window.armtrackLive.received);
+    await page.waitForFunction((n) => window.armtrackLive.received > n + 25, received, { timeout: 5000 });
     const s = await page.evaluate(() => ({ gaps: window.armtrackLive.gaps, missed: window.armtrackLive.missedByServer,
       resume: window.armtrackLive.resumeMs, reconnects: window.armtrackLive.reconnects }));
     console.log(`# live: ${s.reconnects} reconnections, resumed after ${s.resume.map((m) => m.toFixed(0)).join(', ')} ms, ${s.gaps} sequence numbers missing`);
-    assert.ok(s.reconnects >= 3, `reconnections: ${s.reconnects}`);
+    assert.ok(s.reconnects >= 2, `reconnections: ${s.reconnects}`);
     assert.equal(s.gaps, before.gaps);
     assert.equal(s.missed, 0);
-    assert.ok(s.resume.length >= 3 && s.resume.every((m) => m <= 2000), `resumed after ${s.resume.join(', ')} ms`);
+    assert.ok(s.resume.length >= 2 && s.resume.every((m) => m <= 2000), `resumed after ${s.resume.join(', ')} ms`);
   });
 
   it('says "uncertain" when two arm poses fit', async () => {
