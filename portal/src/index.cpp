@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <ctime>
+#include <string_view>
 
 #include "sql_connection.hpp"
 
@@ -26,9 +27,29 @@ bool valid_account_name(std::string_view name) {
   return true;
 }
 
+namespace {
+// True when `location` opens with a libpq connection keyword and '=' ("host=/run/pg dbname=x"): a
+// key=value string, even when a value is a directory (a socket's host) with slashes in it.
+bool libpq_keywords(const std::string& location) {
+  static constexpr std::string_view kKeywords[] = {
+      "host",    "hostaddr",        "port",         "dbname",  "user",      "password",
+      "passfile", "service",        "sslmode",      "options", "sslrootcert", "connect_timeout",
+      "application_name", "target_session_attrs", "sslcert", "sslkey", "gssencmode", "channel_binding"};
+  const auto start = location.find_first_not_of(" \t");
+  if (start == std::string::npos) return false;
+  const auto eq = location.find('=', start);
+  if (eq == std::string::npos) return false;
+  auto key = std::string_view(location).substr(start, eq - start);
+  while (!key.empty() && (key.back() == ' ' || key.back() == '\t')) key.remove_suffix(1);
+  for (const auto k : kKeywords)
+    if (key == k) return true;
+  return false;
+}
+}  // namespace
+
 std::unique_ptr<Index> open_index(const std::string& location) {
   const bool uri = location.rfind("postgresql://", 0) == 0 || location.rfind("postgres://", 0) == 0;
-  const bool keywords = location.find('=') != std::string::npos && location.find('/') == std::string::npos;
+  const bool keywords = libpq_keywords(location);
   if (uri || keywords) return detail::make_sql_index(detail::open_postgres(location));
   const std::string path = location.rfind("sqlite:", 0) == 0 ? location.substr(7) : location;
   if (path.empty()) throw IndexError("the index location is empty: expected a file or a postgresql:// URI");

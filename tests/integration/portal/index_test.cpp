@@ -1,6 +1,7 @@
 // The index interface on both databases: the same behaviour from SQLite and PostgreSQL.
 #include <armtrack/portal/index.hpp>
 
+#include <filesystem>
 #include <thread>
 
 #include "backends.hpp"
@@ -121,6 +122,22 @@ TEST_P(IndexBackends, the_audit_log_chains_refuses_changes_and_takes_parallel_wr
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].id, 99);
   EXPECT_EQ(rows[0].t_utc.substr(0, 11), "2025-12-12T");
+}
+
+// A libpq key=value string whose host is a socket directory has slashes in it: it is still
+// PostgreSQL (a refused connection), never a SQLite file named after the string.
+TEST(IndexLocation, a_keyword_string_with_a_socket_directory_is_postgresql_not_a_file) {
+  store::testing::TempDir dir;
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path);
+  const std::string where = "host=" + (dir.path / "no-server").string() + " port=1 dbname=x connect_timeout=2";
+  EXPECT_THROW(open_index(where), IndexError);
+  EXPECT_THROW(open_index("  dbname = x host=/nonexistent"), IndexError);
+  std::filesystem::current_path(cwd);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path)) << "a file was made for a PostgreSQL location";
+  // A file whose name has '=' in it, in a directory, stays a file.
+  auto sqlite = open_index((dir.path / "a=b.db").string());
+  EXPECT_TRUE(std::filesystem::exists(dir.path / "a=b.db"));
 }
 
 INSTANTIATE_TEST_SUITE_P(Index, IndexBackends, ::testing::Values("sqlite", "postgresql"), backend_name);
