@@ -13,6 +13,7 @@ PACKAGES=(
   libeigen3-dev          # linear algebra in the estimator
   libceres-dev           # Levenberg-Marquardt refinement (paper eq. 24-27)
   libopencv-dev          # CAMSHIFT tracking, calibration, PnP, video I/O
+  libyaml-dev            # camera.yaml / subject.yaml reader (libyaml: OpenCV 4.6's YAML parser hangs on some texts)
   libopencv-contrib-dev  # ArUco markers for the extrinsic calibration patch
   opencv-doc             # OpenCV's sample chessboard images (calibration benchmark/test)
   libfastrtps-dev        # Fast DDS 2.9: the vendor-interoperability test (a second DDS implementation)

@@ -1,5 +1,5 @@
-// camera.yaml and subject.yaml through cv::FileStorage, exactly the keys of issue 3. Errors name the
-// line and column of the offending key (found in the raw text: FileStorage does not keep positions).
+// camera.yaml and subject.yaml, exactly the keys of issue 3: read with libyaml (yaml_tree.hpp), written
+// with cv::FileStorage (what OpenCV's own tools read). Errors name the line of the offending key.
 #include <armtrack/io/session_folder.hpp>
 
 #include <Eigen/SVD>
@@ -7,34 +7,19 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <optional>
 
 #include "csv.hpp"
+#include "yaml_tree.hpp"
 
 namespace armtrack::io {
 namespace {
 
 using detail::format_error;
-
-// OpenCV writes parse errors as "... in function 'NAME(LINE): message'": the line (1 when there is
-// none) and the message. In memory mode NAME is the text itself up to its first NUL (so a file can
-// put "(0): " there): the marker is the last "(LINE): " with LINE > 0.
-std::pair<std::size_t, std::string> parse_error(std::string_view what) {
-  std::pair<std::size_t, std::string> found{1, std::string(what.substr(0, what.find('\n')))};
-  for (std::size_t open = what.find('('); open != std::string_view::npos; open = what.find('(', open + 1)) {
-    std::size_t i = open + 1;
-    std::size_t line = 0;
-    while (i < what.size() && i < open + 10 && std::isdigit(static_cast<unsigned char>(what[i])))
-      line = line * 10 + static_cast<std::size_t>(what[i++] - '0');
-    if (line > 0 && what.substr(i, 3) == "): ") {
-      std::string_view msg = what.substr(i + 3);
-      while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.remove_suffix(1);
-      if (!msg.empty() && msg.back() == '\'') msg.remove_suffix(1);
-      found = {line, std::string(msg)};
-    }
-  }
-  return found;
-}
 
 bool blank_or_comment(std::string_view l) {
   const std::size_t i = l.find_first_not_of(" \t\r");
@@ -44,8 +29,9 @@ bool blank_or_comment(std::string_view l) {
 // Both files are one map of "key: value" lines, optionally after "%YAML:1.0" and "---" lines (what
 // write_*_yaml writes). OpenCV 4.6's parser loops for ever on some texts of other shapes: a second
 // document that does not start with "---" (after "...", or after a first document begun on the
-// "---" line and ended by a less indented line). So the shape is checked on the raw text first, and
-// a refusal names the line. Returns normally when the text has that shape.
+// "---" line and ended by a less indented line). The files are read with libyaml now, but the shape
+// is still checked on the raw text first: its refusals name the line in the files' own terms.
+// Returns normally when the text has that shape.
 void check_one_document(const std::filesystem::path& file, std::string_view text) {
   const std::string_view expected = "one YAML map of 'key: value' lines (after '%YAML:1.0' and '---')";
   if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos)
@@ -82,140 +68,146 @@ void check_one_document(const std::filesystem::path& file, std::string_view text
   }
 }
 
-/// The raw text and the parsed storage of one YAML file, for reading values with located errors.
+/// One YAML file parsed (yaml_tree.hpp), for reading values with located errors. Values are typed
+/// as OpenCV's FileStorage types them, so that what write_*_yaml writes reads back: an unquoted
+/// scalar that is an integer is an integer, one that is a number (".Inf" and ".NaN" too) a real,
+/// anything else a string.
 class YamlFile {
  public:
   explicit YamlFile(std::filesystem::path file)
       : file_(std::move(file)), text_(detail::read_whole_file(file_)) {
     check_one_document(file_, text_);
-    try {
-      fs_.open(text_, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-    } catch (const cv::Exception& e) {
-      // OpenCV writes parse errors as "...(LINE): message"; keep the line when it is there.
-      const auto [line, msg] = parse_error(e.what());
-      throw format_error(file_, line, 1, "an OpenCV FileStorage YAML file", msg);
-    } catch (const std::exception& e) {
-      // OpenCV 4.6's parser lets a few standard exceptions out (std::length_error on some
-      // malformed input): still a bad file, not a crash.
-      throw format_error(file_, 1, 1, "an OpenCV FileStorage YAML file", e.what());
-    }
-    if (!fs_.isOpened())
-      throw format_error(file_, 1, 1, "an OpenCV FileStorage YAML file", "unparsable text");
-    // Keys are looked up in the top-level map: a list or a bare value there has none (and
-    // FileNode::operator[] would throw on it).
-    if (!fs_.root().isMap())
-      throw format_error(file_, 1, 1, "an OpenCV FileStorage YAML file of 'key: value' lines",
-                         describe(fs_.root()));
-  }
-
-  /// Line and column (1-based) of "key:" at the start of a line, or the end of the file when absent.
-  std::pair<std::size_t, std::size_t> locate(std::string_view key) const {
-    std::size_t line = 1;
-    for (std::size_t pos = 0; pos < text_.size();) {
-      const std::size_t nl = text_.find('\n', pos);
-      const std::string_view l =
-          std::string_view(text_).substr(pos, (nl == std::string::npos ? text_.size() : nl) - pos);
-      if (l.rfind(key, 0) == 0 && l.size() > key.size() && l[key.size()] == ':') return {line, 1};
-      if (nl == std::string::npos) break;
-      pos = nl + 1;
-      ++line;
-    }
-    return {line, 1};
+    root_ = detail::parse_yaml(file_, text_);
+    std::size_t lines = 1;
+    for (char c : text_) lines += c == '\n';
+    end_line_ = lines;
   }
 
   [[noreturn]] void fail(std::string_view key, std::string_view expected, std::string_view got) const {
-    const auto [line, col] = locate(key);
-    throw format_error(file_, line, col, "'" + std::string(key) + "' as " + std::string(expected), got);
+    std::size_t line = end_line_;  // a missing key: the end of the file
+    for (std::size_t i = 0; i < root_.keys.size(); ++i)
+      if (root_.keys[i] == key) line = root_.key_lines[i];
+    throw format_error(file_, line, 1, "'" + std::string(key) + "' as " + std::string(expected), got);
   }
 
-  cv::FileNode node(std::string_view key, std::string_view expected) const {
-    const cv::FileNode n = fs_[std::string(key)];
-    if (n.empty()) fail(key, expected, "no such key");
-    return n;
+  const detail::YamlNode& node(std::string_view key, std::string_view expected) const {
+    const detail::YamlNode* n = root_.find(key);
+    if (!n) fail(key, expected, "no such key");
+    return *n;
   }
-  bool has(std::string_view key) const { return !fs_[std::string(key)].empty(); }
+  bool has(std::string_view key) const { return root_.find(key) != nullptr; }
 
   double real(std::string_view key) const {
-    const cv::FileNode n = node(key, "a number");
-    if (!n.isReal() && !n.isInt()) fail(key, "a number", describe(n));
-    return static_cast<double>(n);
+    const auto& n = node(key, "a number");
+    const auto v = number(n);
+    if (!v) fail(key, "a number", describe(n));
+    return *v;
   }
 
   int integer(std::string_view key) const {
-    const cv::FileNode n = node(key, "an integer");
-    if (!n.isInt()) fail(key, "an integer", describe(n));
-    return static_cast<int>(n);
+    const auto& n = node(key, "an integer");
+    const auto v = integer(n);
+    if (!v) fail(key, "an integer", describe(n));
+    return *v;
   }
 
   std::string string(std::string_view key) const {
-    const cv::FileNode n = node(key, "a string");
-    if (!n.isString()) fail(key, "a string", describe(n));
-    return static_cast<std::string>(n);
+    const auto& n = node(key, "a string");
+    if (n.kind != detail::YamlNode::Kind::kScalar || number(n) || n.value.empty())
+      fail(key, "a string", describe(n));
+    return n.value;
   }
 
-  /// A ROWSxCOLS matrix as cv::FileStorage writes it (!!opencv-matrix) or a plain list of numbers.
+  /// A ROWSxCOLS matrix as cv::FileStorage writes it (a map of rows, cols, dt and data, tagged
+  /// !!opencv-matrix) or a plain list of numbers. A 3x1 vector written as 1x3 (or the reverse) is
+  /// the same thing: both are accepted.
   Eigen::MatrixXd matrix(std::string_view key, int rows, int cols) const {
+    using Kind = detail::YamlNode::Kind;
     const std::string expected = "a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix";
-    const cv::FileNode n = node(key, expected);
-    cv::Mat m;
-    if (n.isMap()) {
-      // Look at the declared size first: OpenCV allocates rows x cols before reading the data.
-      const cv::FileNode nr = n["rows"], nc = n["cols"];
-      if (!nr.isInt() || !nc.isInt() || static_cast<int>(nr) <= 0 || static_cast<int>(nc) <= 0 ||
-          static_cast<long long>(static_cast<int>(nr)) * static_cast<int>(nc) !=
-              static_cast<long long>(rows) * cols)
-        fail(key, expected,
-             nr.isInt() && nc.isInt()
-                 ? std::to_string(static_cast<int>(nr)) + "x" + std::to_string(static_cast<int>(nc))
-                 : "a map without integer 'rows' and 'cols'");
-      try {
-        n >> m;
-      } catch (const cv::Exception& e) {
-        fail(key, expected, e.err);
-      } catch (const std::exception& e) {
-        fail(key, expected, e.what());
+    const auto& n = node(key, expected);
+    const detail::YamlNode* data = &n;
+    char dt = 'd';
+    if (n.kind == Kind::kMap) {
+      const auto* nr = n.find("rows");
+      const auto* nc = n.find("cols");
+      const auto ro = nr ? integer(*nr) : std::nullopt, co = nc ? integer(*nc) : std::nullopt;
+      if (!ro || !co) fail(key, expected, "a map without integer 'rows' and 'cols'");
+      const int r = ro.value_or(0), c = co.value_or(0);
+      const bool vector = rows == 1 || cols == 1;
+      if (!((r == rows && c == cols) ||
+            (vector && ((r == 1 && c == rows * cols) || (c == 1 && r == rows * cols)))))
+        fail(key, expected, std::to_string(r) + "x" + std::to_string(c));
+      if (const auto* t = n.find("dt")) {
+        if (t->kind != Kind::kScalar || t->value.size() != 1 ||
+            std::string_view("dfi").find(t->value[0]) == std::string_view::npos)
+          fail(key, expected + " with dt d, f or i", describe(*t));
+        dt = t->value[0];
       }
-    } else if (n.isSeq()) {
-      std::vector<double> v;
-      for (const auto& e : n) {
-        if (!e.isReal() && !e.isInt()) fail(key, expected, "a list with a non-number");
-        v.push_back(static_cast<double>(e));
-      }
-      if (static_cast<int>(v.size()) == rows * cols) m = cv::Mat(v, true).reshape(1, rows);
+      data = n.find("data");
+      if (!data) fail(key, expected, "a map without 'data'");
     }
-    if (m.empty() || m.channels() != 1) fail(key, expected, describe(n));
-    // A 3x1 vector written as 1x3 (or the reverse) is the same thing: accept both.
-    if (m.rows != rows || m.cols != cols) {
-      if (m.total() == static_cast<std::size_t>(rows * cols) && (rows == 1 || cols == 1) &&
-          (m.rows == 1 || m.cols == 1))
-        m = m.reshape(1, rows);
-      else
-        fail(key, expected, std::to_string(m.rows) + "x" + std::to_string(m.cols));
-    }
-    cv::Mat d;
-    m.convertTo(d, CV_64F);
+    if (data->kind != Kind::kSequence) fail(key, expected, describe(n));
+    if (static_cast<int>(data->items.size()) != rows * cols)
+      fail(key, expected, "a list of " + std::to_string(data->items.size()) + " numbers");
     Eigen::MatrixXd out(rows, cols);
-    for (int r = 0; r < rows; ++r)
-      for (int c = 0; c < cols; ++c) {
-        out(r, c) = d.at<double>(r, c) + 0.0;  // -0 is 0: OpenCV writes both as "0."
-        if (!std::isfinite(out(r, c))) fail(key, expected + " of finite numbers", "a non-finite entry");
-      }
+    for (int i = 0; i < rows * cols; ++i) {
+      const auto v = number(data->items[static_cast<std::size_t>(i)]);
+      if (!v) fail(key, expected, "a list with a non-number");
+      double x = *v;
+      if (dt == 'f') x = static_cast<float>(x);
+      if (dt == 'i' && !integer(data->items[static_cast<std::size_t>(i)]))
+        fail(key, expected + " of integers (dt i)", "a non-integer");
+      if (!std::isfinite(x)) fail(key, expected + " of finite numbers", "a non-finite entry");
+      out(i / cols, i % cols) = x + 0.0;  // -0 is 0: OpenCV writes both as "0."
+    }
     return out;
   }
 
  private:
-  static std::string describe(const cv::FileNode& n) {
-    if (n.isString()) return "the string '" + static_cast<std::string>(n) + "'";
-    if (n.isInt()) return "the integer " + std::to_string(static_cast<int>(n));
-    if (n.isReal()) return "the number " + std::to_string(static_cast<double>(n));
-    if (n.isSeq()) return "a list of " + std::to_string(n.size()) + " items";
-    if (n.isMap()) return "a map";
-    return "an empty value";
+  // An unquoted number: what strtod reads whole, or YAML's .inf/.nan spellings.
+  static std::optional<double> number(const detail::YamlNode& n) {
+    if (n.kind != detail::YamlNode::Kind::kScalar || !n.plain || n.value.empty()) return std::nullopt;
+    std::string_view v = n.value;
+    const bool minus = v[0] == '-';
+    std::string_view body = (v[0] == '-' || v[0] == '+') ? v.substr(1) : v;
+    if (body == ".inf" || body == ".Inf" || body == ".INF")
+      return minus ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+    if (v == ".nan" || v == ".NaN" || v == ".NAN") return std::numeric_limits<double>::quiet_NaN();
+    // Only the characters of a decimal number (strtod also takes "inf", "nan" and hex).
+    if (v.find_first_not_of("0123456789+-.eE") != std::string_view::npos) return std::nullopt;
+    char* end = nullptr;
+    const std::string text(v);
+    const double x = std::strtod(text.c_str(), &end);
+    if (end != text.c_str() + text.size()) return std::nullopt;
+    return x;
+  }
+
+  static std::optional<int> integer(const detail::YamlNode& n) {
+    if (n.kind != detail::YamlNode::Kind::kScalar || !n.plain || n.value.empty()) return std::nullopt;
+    if (n.value.find_first_not_of("0123456789+-") != std::string::npos) return std::nullopt;
+    char* end = nullptr;
+    errno = 0;
+    const long x = std::strtol(n.value.c_str(), &end, 10);
+    if (end != n.value.c_str() + n.value.size() || errno == ERANGE || x < std::numeric_limits<int>::min() ||
+        x > std::numeric_limits<int>::max())
+      return std::nullopt;
+    return static_cast<int>(x);
+  }
+
+  static std::string describe(const detail::YamlNode& n) {
+    using Kind = detail::YamlNode::Kind;
+    if (n.kind == Kind::kSequence) return "a list of " + std::to_string(n.items.size()) + " items";
+    if (n.kind == Kind::kMap) return "a map";
+    if (n.value.empty()) return "an empty value";
+    if (integer(n)) return "the integer " + n.value;
+    if (number(n)) return "the number " + n.value;
+    return "the string '" + n.value + "'";
   }
 
   std::filesystem::path file_;
   std::string text_;
-  cv::FileStorage fs_;
+  detail::YamlNode root_;
+  std::size_t end_line_ = 1;
 };
 
 cv::Mat to_cv(const Eigen::MatrixXd& m) {

@@ -4,6 +4,7 @@
 #include <armtrack/qos/profiles.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace armtrack::live {
@@ -62,6 +63,7 @@ void PatientFusion::collect_lagged() {
     const FedImu f = fed_.front();
     fed_.pop_front();
     armtrack_msg_ArmState out = to_msg(e, armtrack_msg_TRACK_LAGGED, tracker_->options().fixed_lag.lag_s);
+    if (note_non_finite(out, "lagged")) continue;
     set_text(out.patient_id, patient_);
     set_text(out.session_id, session_ ? session_->session_id : "");
     out.sequence_number = lagged_sequence_++;
@@ -148,6 +150,13 @@ std::optional<armtrack_msg_ArmState> PatientFusion::on_imu(const armtrack_msg_Im
   }
   if (!estimate) return std::nullopt;
   armtrack_msg_ArmState out = to_msg(*estimate);
+  if (note_non_finite(out, "causal")) {
+    // Inputs are range-checked, so this should not happen; if it does, nothing non-finite goes on
+    // the bus, and the tracker starts again from the next samples as at a session's start.
+    end_tracker();
+    make_tracker();
+    return std::nullopt;
+  }
   set_text(out.patient_id, patient_);
   set_text(out.session_id, session_->session_id);
   out.sequence_number = sequence_++;
@@ -167,6 +176,22 @@ std::optional<armtrack_msg_ArmState> PatientFusion::on_imu(const armtrack_msg_Im
   if (out.flags & armtrack_msg_ARM_INERTIAL_ONLY) ++inertial_only_states_;
   if (session_->playback) out.flags |= armtrack_msg_ARM_PLAYBACK;
   return out;
+}
+
+bool PatientFusion::note_non_finite(const armtrack_msg_ArmState& s, const char* track) {
+  const auto finite = [](const armtrack_msg_Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+  };
+  if (finite(s.p_wrist_W) && finite(s.p_elbow_W) && finite(s.p_shoulder_W) &&
+      std::isfinite(s.elbow_flexion_deg) && std::isfinite(s.shoulder_elevation_deg))
+    return false;
+  ++estimates_dropped_;
+  if ((estimates_dropped_ & (estimates_dropped_ - 1)) == 0)
+    std::fprintf(stderr,
+                 "fusion: patient %s: the %s estimate was not a finite number and was not published; the "
+                 "tracker starts again (%llu so far)\n",
+                 patient_.c_str(), track, static_cast<unsigned long long>(estimates_dropped_));
+  return true;
 }
 
 void PatientFusion::note_clock(int64_t now_ns) {
@@ -259,15 +284,19 @@ std::vector<armtrack_msg_NodeHealth> PatientFusion::health(const std::string& no
                            : vision_missing ? "vision missing: inertial only"
                                             : "ok";
   if (det_gate_.counts().total() > 0) det_status += "; rejected: " + det_gate_.counts().summary();
-  char arm_status[128];
-  std::snprintf(arm_status, sizeof arm_status, "%s; %llu states, %llu inertial-only, %llu reacquisitions",
+  char arm_status[192];
+  std::snprintf(arm_status, sizeof arm_status, "%s; %llu states, %llu inertial-only, %llu reacquisitions%s",
                 !open_now        ? "no session"
                 : imu_missing    ? "no IMU"
                 : vision_missing ? "inertial only"
                                  : "fused",
                 static_cast<unsigned long long>(arm_out_.samples),
                 static_cast<unsigned long long>(inertial_only_states_),
-                static_cast<unsigned long long>(reacquisitions_));
+                static_cast<unsigned long long>(reacquisitions_),
+                estimates_dropped_ ? ("; " + std::to_string(estimates_dropped_) +
+                                      " non-finite estimates dropped, the tracker restarted")
+                                         .c_str()
+                                   : "");
   out.push_back(
       make_health(node, qos::profile(qos::Stream::kImu).topic, patient_, true, imu_in_, now_ns,
                   (imu_missing ? kAlarmInputMissing : 0u) | (imu_gate_.counts().total() ? kAlarmErrors : 0u),

@@ -10,6 +10,14 @@ namespace {
 bool finite(const armtrack_msg_Vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
+bool within(const armtrack_msg_Vec3& v, double limit) {
+  return std::abs(v.x) <= limit && std::abs(v.y) <= limit && std::abs(v.z) <= limit;
+}
+// Beyond any sensor armtrack reads (Xsens MTi: +-160 m/s^2, +-35 rad/s), with a wide margin.
+constexpr double kMaxSpecificForce = 2000.0;  // m/s^2
+constexpr double kMaxRate = 200.0;            // rad/s
+constexpr double kMaxMagnetic = 1e4;          // device units (about 1 for the Earth's field)
+constexpr double kMaxPixel = 1e6;             // px from the image origin
 }  // namespace
 
 const char* reject_name(Reject r) {
@@ -26,6 +34,8 @@ const char* reject_name(Reject r) {
       return "out of order";
     case Reject::kWrongSensor:
       return "wrong sensor";
+    case Reject::kOutOfRange:
+      return "out of range";
     case Reject::kCount:
       break;
   }
@@ -94,12 +104,18 @@ Reject InputGate::check(const armtrack_msg_ImuSample& s, int64_t now_ns, int64_t
   if (!ok) return finish(Reject::kNotFinite, s.t_meas_ns);
   const double qn = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
   if (std::abs(qn - 1.0) > 0.01) return finish(Reject::kNotFinite, s.t_meas_ns);
+  if (!within(s.f_B, kMaxSpecificForce) || !within(s.omega_B, kMaxRate) ||
+      (s.has_magnetometer && !within(s.m_B, kMaxMagnetic)))
+    return finish(Reject::kOutOfRange, s.t_meas_ns);
   return finish(check_time(s.t_meas_ns, now_ns), s.t_meas_ns, now_ns);
 }
 
 Reject InputGate::check(const armtrack_msg_Detection& d, int64_t now_ns) {
   if (d.state == armtrack_msg_DETECTION_OK && !(std::isfinite(d.u_px) && std::isfinite(d.v_px)))
     return finish(Reject::kNotFinite, d.t_exposure_ns);
+  if (d.state == armtrack_msg_DETECTION_OK &&
+      !(std::abs(d.u_px) <= kMaxPixel && std::abs(d.v_px) <= kMaxPixel))
+    return finish(Reject::kOutOfRange, d.t_exposure_ns);
   return finish(check_time(d.t_exposure_ns, now_ns), d.t_exposure_ns, now_ns);
 }
 

@@ -89,6 +89,14 @@ bool finite_all(const double (&a)[N]) {
     if (!std::isfinite(x)) return false;
   return true;
 }
+bool within3(const armtrack_msg_Vec3& v, double limit) {
+  return std::abs(v.x) <= limit && std::abs(v.y) <= limit && std::abs(v.z) <= limit;
+}
+// A room-sized setup: points within 100 m of the world origin, intrinsics within 10^6 px (finite
+// values beyond these overflow the projection and the filter's arithmetic).
+constexpr double kMaxDistance = 100.0;  // m
+constexpr double kMaxPixels = 1e6;      // px
+constexpr double kMaxDistortion = 1e3;
 std::string number(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", x);
@@ -100,7 +108,8 @@ std::string subject_problem(const armtrack_msg_SubjectModel& m) {
     return "upper arm length " + number(m.upper_arm_length_m) + " m is not in (0, 2) m";
   if (!(m.forearm_length_m > 0 && m.forearm_length_m < 2))
     return "forearm length " + number(m.forearm_length_m) + " m is not in (0, 2) m";
-  if (!finite3(m.p_shoulder_W)) return "the shoulder position is not finite";
+  if (!finite3(m.p_shoulder_W) || !within3(m.p_shoulder_W, kMaxDistance))
+    return "the shoulder position is not a finite point within 100 m of the world origin";
   if (!finite3(m.forward_W) || std::hypot(m.forward_W.x, m.forward_W.y) < 1e-3)
     return "the facing direction is not a finite vector with a horizontal part";
   return "";
@@ -115,6 +124,13 @@ std::string camera_problem(const armtrack_msg_CameraCalibration& c) {
   const double* K = c.camera_matrix;
   if (!(K[0] > 0 && K[4] > 0) || K[3] != 0 || K[6] != 0 || K[7] != 0 || std::abs(K[8] - 1) > 1e-9)
     return "the camera matrix is not [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0";
+  if (!(K[0] >= 1 && K[4] >= 1) || std::abs(K[0]) > kMaxPixels || std::abs(K[1]) > kMaxPixels ||
+      std::abs(K[2]) > kMaxPixels || std::abs(K[4]) > kMaxPixels || std::abs(K[5]) > kMaxPixels)
+    return "the camera matrix has a focal length outside 1..10^6 px or a centre beyond 10^6 px";
+  for (double d : c.distortion)
+    if (std::abs(d) > kMaxDistortion) return "a distortion coefficient is beyond +-1000";
+  for (double t : c.t_cw)
+    if (std::abs(t) > kMaxDistance) return "the camera translation t_cw is beyond 100 m";
   const double* R = c.R_cw;
   double orth = 0;  // |R R^T - I|, row-major
   for (int i = 0; i < 3; ++i)

@@ -31,10 +31,24 @@ namespace {
 // True when `location` opens with a libpq connection keyword and '=' ("host=/run/pg dbname=x"): a
 // key=value string, even when a value is a directory (a socket's host) with slashes in it.
 bool libpq_keywords(const std::string& location) {
-  static constexpr std::string_view kKeywords[] = {
-      "host",    "hostaddr",        "port",         "dbname",  "user",      "password",
-      "passfile", "service",        "sslmode",      "options", "sslrootcert", "connect_timeout",
-      "application_name", "target_session_attrs", "sslcert", "sslkey", "gssencmode", "channel_binding"};
+  static constexpr std::string_view kKeywords[] = {"host",
+                                                   "hostaddr",
+                                                   "port",
+                                                   "dbname",
+                                                   "user",
+                                                   "password",
+                                                   "passfile",
+                                                   "service",
+                                                   "sslmode",
+                                                   "options",
+                                                   "sslrootcert",
+                                                   "connect_timeout",
+                                                   "application_name",
+                                                   "target_session_attrs",
+                                                   "sslcert",
+                                                   "sslkey",
+                                                   "gssencmode",
+                                                   "channel_binding"};
   const auto start = location.find_first_not_of(" \t");
   if (start == std::string::npos) return false;
   const auto eq = location.find('=', start);

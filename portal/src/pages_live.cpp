@@ -103,7 +103,10 @@ Response live_page(Ctx& c) {
 
 Response live_events(Ctx& c) {
   if (!c.app.live()) return text_response(503, "This portal runs without the DDS bus.");
+  // The browser's own reconnection sends Last-Event-ID; the page, when it reopens a stream that went
+  // silent without an error, cannot set that header and gives the same cursor as ?last=.
   const auto* last = c.req.header("last-event-id");
+  if (!last) last = c.query.get("last");
   auto stream =
       std::make_shared<LiveStream>(c.app, c.target.patient, c.who->account.id, c.who->session.token_hash,
                                    last ? parse_event_id(*last) : StreamCursor{});

@@ -1,16 +1,54 @@
 // The live page in a real browser: arm states published on DDS (the fixture publisher, as the
 // fusion node or the hospital's link process would), drawn in the page over Server-Sent Events.
 // The angle shown equals the published one to 0.1 degree; after the stream drops the page resumes
-// with no missing sequence number; "uncertain" for ambiguous states; "patient offline" when the
+// with no missing sequence number, also when the stream went silent without an error (the page
+// reopens it); "uncertain" for ambiguous states; "patient offline" when the
 // states stop; the lagged track shown when it is published; the home link's state.
 import { after, before, describe, it } from 'node:test';
 import assert from 'node:assert/strict';
+import net from 'node:net';
 import path from 'node:path';
 import { addUser, browser, percentile, run, screenshot, seriousViolations, signIn, sleep, startFixture, startPortal, tempDir, removeDir } from './portal-lib.mjs';
 
 const PASSWORD = 'violet tram ladder';
 const expected = (seq) => 30 + 0.1 * (seq % 900) + 0.04;  // the fixture publisher's flexion
 let dir, portal, b, page, causal, lagged;
+
+/// A TCP proxy to 127.0.0.1:target. freeze(): open connections stop forwarding (nothing is closed)
+/// and new ones are accepted and held; thaw(): held ones are closed and new ones forwarded again.
+async function silentProxy(target) {
+  let frozen = false;
+  const open = new Set(), held = new Set();
+  const server = net.createServer((client) => {
+    client.on('error', () => {});
+    if (frozen) { held.add(client); return; }
+    const up = net.connect(Number(target), '127.0.0.1');
+    up.on('error', () => client.destroy());
+    client.on('close', () => up.destroy());
+    up.on('close', () => client.destroy());
+    client.pipe(up);
+    up.pipe(client);
+    open.add({ client, up });
+  });
+  await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
+  return {
+    port: server.address().port,
+    freeze() {
+      frozen = true;
+      for (const { client, up } of open) { client.unpipe(up); up.unpipe(client); client.pause(); up.pause(); }
+    },
+    thaw() {
+      frozen = false;
+      for (const c of held) c.destroy();
+      held.clear();
+    },
+    close() {
+      for (const { client, up } of open) { client.destroy(); up.destroy(); }
+      for (const c of held) c.destroy();
+      server.close();
+    },
+  };
+}
 
 
 before(async () => {
@@ -23,7 +61,7 @@ before(async () => {
   portal = await startPortal({ db, state, args: ['--no-smooth', '--live-stream-max', '4'] });
   causal = startFixture(['publish', '--patient', 'LIVE1', '--rate', '100', '--duration', '36', '--ambiguous-after', '24',
     '--link-status', 'connected']);
-  lagged = startFixture(['publish', '--patient', 'LIVE2', '--rate', '100', '--duration', '60', '--lagged',
+  lagged = startFixture(['publish', '--patient', 'LIVE2', '--rate', '100', '--duration', '90', '--lagged',
     '--link-status', 'catching up: 1200 samples outstanding']);
   b = await browser();
   page = await b.context.newPage();
@@ -99,6 +137,38 @@ describe('the live page in a browser', () => {
     await sleep(2100);
     assert.ok(parseInt(await page.textContent('#r-age'), 10) >= age0 + 2, await page.textContent('#r-age'));
     await screenshot(page, 'live-offline');
+  });
+
+  it('reopens a stream that went silent without an error, and says the connection is lost meanwhile', async () => {
+    // A proxy between the browser and the portal that, when frozen, forwards nothing and closes
+    // nothing (a NAT or a proxy that dropped the connection silently) and holds new connections.
+    const proxy = await silentProxy(new URL(portal.url).port);
+    const p2 = await b.context.newPage();
+    try {
+      await p2.goto(`https://127.0.0.1:${proxy.port}/patients/LIVE2/live`);
+      await p2.waitForFunction(() => window.armtrackLive && window.armtrackLive.drawn > 20, null, { timeout: 20000 });
+      const before = await p2.evaluate(() => ({ gaps: window.armtrackLive.gaps, received: window.armtrackLive.received }));
+      proxy.freeze();
+      await p2.waitForFunction(() => /^Connection to the portal lost: reconnecting/.test(document.getElementById('live-state').textContent),
+        null, { timeout: 10000 });
+      await p2.waitForFunction(() => (window.armtrackLive.reopens || 0) >= 1, null, { timeout: 10000 });
+      assert.match(await p2.textContent('#live-state'), /The arm shows the last position received, at \d\d:\d\d:\d\d UTC \(\d+ s ago\)\.$/);
+      assert.match(await p2.getAttribute('#qos', 'class'), /\bstale\b/, 'the connection table is not marked as an old report');
+      await screenshot(p2, 'live-connection-lost');
+      proxy.thaw();
+      const received = await p2.evaluate(() => window.armtrackLive.received);
+      await p2.waitForFunction((n) => window.armtrackLive.received > n + 25, received, { timeout: 15000 });
+      await p2.waitForFunction(() => /^Live/.test(document.getElementById('live-state').textContent), null, { timeout: 5000 });
+      assert.doesNotMatch(await p2.getAttribute('#qos', 'class'), /\bstale\b/);
+      const s = await p2.evaluate(() => ({ gaps: window.armtrackLive.gaps, missed: window.armtrackLive.missedByServer,
+        reopens: window.armtrackLive.reopens, resume: window.armtrackLive.resumeMs }));
+      console.log(`# live: a silent stream reopened ${s.reopens} time(s); ${s.gaps - before.gaps} sequence numbers missing`);
+      assert.equal(s.gaps, before.gaps, 'sequence numbers missing after the reopened stream');
+      assert.equal(s.missed, 0);
+    } finally {
+      await p2.close();
+      proxy.close();
+    }
   });
 
   it('shows the lagged track when it is published, and the link catching up', async () => {

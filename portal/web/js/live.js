@@ -81,6 +81,8 @@ function judge() {
     greyed = grey;
   }
   const link = linkTrouble();
+  // While the portal's own connection is down the table is the last report, not the present.
+  $('qos').classList.toggle('stale', !connected && now - droppedAt > STALE_MS);
   if (!connected && now - droppedAt > STALE_MS) return banner(`Connection to the portal lost: reconnecting\u2026${since}`, 'offline');
   if (status && !status.online) {
     const off = status.offline_since_ms ? ` since ${clock(status.offline_since_ms)}` : '';
@@ -96,6 +98,7 @@ function judge() {
 }
 
 function onState(ev) {
+  if (ev.lastEventId) lastEventId = ev.lastEventId;
   const s = JSON.parse(ev.data);
   stats.received++;
   stats.lastEventAt = lastStateAt = Date.now();
@@ -151,8 +154,15 @@ function onStatus(ev) {
   judge();
 }
 
+let source = null;
+let lastEventId = '';
+
 function connect() {
-  const es = new EventSource(data.events);
+  // A reopened stream resumes after the last state drawn (the browser's own reconnection sends
+  // Last-Event-ID itself; a new EventSource cannot, so the cursor goes in the query).
+  const url = lastEventId ? `${data.events}?last=${encodeURIComponent(lastEventId)}` : data.events;
+  const es = new EventSource(url);
+  source = es;
   es.addEventListener('open', () => {
     stats.opens++;
     connected = true;
@@ -180,10 +190,22 @@ function connect() {
 
 connect();
 setInterval(() => {
-  // The portal reports at least once a second: three seconds of silence is a dead connection.
-  if (!ended && connected && stats.lastEventAt && Date.now() - stats.lastEventAt > 3000) {
-    connected = false;
-    droppedAt = stats.lastEventAt;
+  // The portal reports at least once a second: three seconds of silence is a dead connection, even
+  // when the browser saw no error (a NAT or proxy that dropped it silently). Say so and open a new
+  // stream, every 3 s until one answers.
+  const silentFor = stats.lastEventAt ? Date.now() - stats.lastEventAt : 0;
+  if (!ended && stats.lastEventAt && silentFor > 3000) {
+    if (connected) {
+      connected = false;
+      droppedAt = stats.lastEventAt;
+      if (stats.lastDropAt === null) stats.lastDropAt = stats.lastEventAt;
+    }
+    if (!stats.reopenedAt || Date.now() - stats.reopenedAt > 3000) {
+      stats.reopenedAt = Date.now();
+      stats.reopens = (stats.reopens || 0) + 1;
+      source.close();
+      connect();
+    }
   }
   judge();
 }, 250);

@@ -9,6 +9,8 @@
 #include <armtrack/live/session.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 
@@ -81,6 +83,9 @@ struct Bytes {
 
 constexpr int64_t kStart = 1'767'000'000'000'000'000;  // ns, a session start
 
+// ARMTRACK_FUZZ_TRACE=1 prints every sample offered (to read what a crashing input does).
+const bool kTrace = std::getenv("ARMTRACK_FUZZ_TRACE") != nullptr;
+
 armtrack_msg_SessionInfo session(Bytes& in, int64_t now) {
   live::SessionSpec spec;
   spec.patient_id = "P01";
@@ -112,6 +117,18 @@ armtrack_msg_SessionInfo session(Bytes& in, int64_t now) {
   s.paused = in.byte() & 1;
   s.playback_clock_offset_ns = (in.byte() & 1) ? in.time(0) : 0;
   (void)now;
+  if (kTrace)
+    std::fprintf(
+        stderr,
+        "session %s state %d start %lld upper %g fore %g shoulder %g %g %g fwd %g %g %g K %g %g %g %g %g "
+        "dist %g %g %g %g %g t_cw %g %g %g %ux%u\n",
+        s.session_id, s.state, static_cast<long long>(s.t_start_ns), s.subject.upper_arm_length_m,
+        s.subject.forearm_length_m, s.subject.p_shoulder_W.x, s.subject.p_shoulder_W.y,
+        s.subject.p_shoulder_W.z, s.subject.forward_W.x, s.subject.forward_W.y, s.subject.forward_W.z,
+        s.camera.camera_matrix[0], s.camera.camera_matrix[1], s.camera.camera_matrix[2],
+        s.camera.camera_matrix[4], s.camera.camera_matrix[5], s.camera.distortion[0], s.camera.distortion[1],
+        s.camera.distortion[2], s.camera.distortion[3], s.camera.distortion[4], s.camera.t_cw[0],
+        s.camera.t_cw[1], s.camera.t_cw[2], s.camera.image_width, s.camera.image_height);
   return s;
 }
 
@@ -126,6 +143,10 @@ armtrack_msg_ImuSample imu(Bytes& in, int64_t now) {
   s.has_magnetometer = in.byte() & 1;
   s.m_B = {in.real(0.2), in.real(0), in.real(0.4)};
   s.flags = in.raw<uint32_t>();
+  if (kTrace)
+    std::fprintf(stderr, "imu t %lld (now %lld) q %g %g %g %g f %g %g %g w %g %g %g\n",
+                 static_cast<long long>(s.t_meas_ns), static_cast<long long>(now), s.q_W_B.w, s.q_W_B.x,
+                 s.q_W_B.y, s.q_W_B.z, s.f_B.x, s.f_B.y, s.f_B.z, s.omega_B.x, s.omega_B.y, s.omega_B.z);
   return s;
 }
 
@@ -137,6 +158,10 @@ armtrack_msg_Detection detection(Bytes& in, int64_t now) {
   d.u_px = in.real(320);
   d.v_px = in.real(240);
   d.confidence = in.real(0.9);
+  if (kTrace)
+    std::fprintf(stderr, "detection t %lld (now %lld) state %d u %g v %g\n",
+                 static_cast<long long>(d.t_exposure_ns), static_cast<long long>(now), d.state, d.u_px,
+                 d.v_px);
   return d;
 }
 

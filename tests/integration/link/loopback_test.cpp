@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <thread>
@@ -26,11 +27,20 @@ struct Hospital {
     bus = bus_config(d + "/hospital-bus.xml", 150 + static_cast<int>(::getpid() % 50));
     log = d + "/hospital.log";
   }
-  void start() {
-    p = testing::start("hospital",
-                       {bin("hospital"), "--pki", pki, "--db", db, "--port", std::to_string(port),
-                        "--dds-port", std::to_string(dds_port), "--status-file", status},
-                       log, {{"CYCLONEDDS_URI", bus}});
+  void start(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {bin("hospital"),
+                                     "--pki",
+                                     pki,
+                                     "--db",
+                                     db,
+                                     "--port",
+                                     std::to_string(port),
+                                     "--dds-port",
+                                     std::to_string(dds_port),
+                                     "--status-file",
+                                     status};
+    args.insert(args.end(), extra.begin(), extra.end());
+    p = testing::start("hospital", args, log, {{"CYCLONEDDS_URI", bus}});
   }
 };
 
@@ -97,6 +107,52 @@ TEST(LinkLoopback, copies_a_live_session_identically_across_a_hospital_crash) {
   const std::string list = run(bin("sessions") + " list --db " + h.db);
   EXPECT_NE(list.find("complete"), std::string::npos) << list;
   EXPECT_NE(run(bin("sessions") + " list --db " + d + "/home.db").find("at the hospital"), std::string::npos);
+}
+
+// The per-patient limit as wired into the hospital: a home whose backfill needs more than its
+// limit is slowed, not cut: what is over the limit is dropped unacknowledged and sent again, the
+// hospital says so in its log, and the session still arrives identical.
+TEST(LinkLoopback, a_home_over_its_rate_limit_is_slowed_and_loses_nothing) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  Hospital h(d);
+  run(bin("pki") + " init --dir " + h.pki);
+  run(bin("pki") + " enroll --dir " + h.pki + " --patient P1");
+  // A session's rows need about 80 kbit/s of payload (125 rows/s of ~77 bytes): 48 is below it.
+  h.start({"--max-kbit-per-patient", "48"});
+  const auto t0 = std::chrono::steady_clock::now();
+  auto home = start("home",
+                    {bin("home"),
+                     "--patient",
+                     "P1",
+                     "--pki",
+                     h.pki + "/homes/P1",
+                     "--hospital",
+                     "127.0.0.1",
+                     "--hospital-port",
+                     std::to_string(h.port),
+                     "--wan-interface",
+                     "lo",
+                     "--db",
+                     d + "/home.db",
+                     "--logs",
+                     d + "/home-logs",
+                     "--simulate",
+                     "circle",
+                     "--sessions",
+                     "1",
+                     "--session-duration",
+                     "12",
+                     "--exit-when-sent",
+                     "--send-timeout",
+                     "240"},
+                    d + "/home.log");
+  ASSERT_EQ(home->wait(300s), 0) << read_file(d + "/home.log") << read_file(h.log);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  expect_identical(d + "/home.db", h.db);
+  const std::string log = read_file(h.log);
+  EXPECT_NE(log.find("sends faster than its limit (48 kbit/s of backfill"), std::string::npos) << log;
+  std::printf("# rate limit 48 kbit/s: a 12 s session arrived whole %.0f s after the home started\n", took);
 }
 
 TEST(LinkLoopback, refuses_other_cas_expired_permissions_other_partitions_and_other_patients_data) {

@@ -130,7 +130,8 @@ TEST(IndexLocation, a_keyword_string_with_a_socket_directory_is_postgresql_not_a
   store::testing::TempDir dir;
   const auto cwd = std::filesystem::current_path();
   std::filesystem::current_path(dir.path);
-  const std::string where = "host=" + (dir.path / "no-server").string() + " port=1 dbname=x connect_timeout=2";
+  const std::string where =
+      "host=" + (dir.path / "no-server").string() + " port=1 dbname=x connect_timeout=2";
   EXPECT_THROW(open_index(where), IndexError);
   EXPECT_THROW(open_index("  dbname = x host=/nonexistent"), IndexError);
   std::filesystem::current_path(cwd);

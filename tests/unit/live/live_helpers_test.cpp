@@ -125,6 +125,50 @@ TEST(InputGate, rejects_nan_old_future_backwards_and_wrong_sensor_and_counts_eac
   EXPECT_NE(gate.counts().summary().find("out of order 1"), std::string::npos);
 }
 
+// Finite but beyond any sensor: a gyro at 1e308 rad/s overflowed the integration into a NaN arm
+// (found by the dds_samples fuzz target); such samples are refused like NaN, and said.
+TEST(InputGate, refuses_finite_values_beyond_any_sensor) {
+  live::InputGate gate;
+  auto spin = imu_at(kNow - 10'000'000);
+  spin.omega_B.z = -1e308;
+  EXPECT_EQ(gate.check(spin, kNow, 1), live::Reject::kOutOfRange);
+  auto force = imu_at(kNow - 9'000'000);
+  force.f_B.x = 5000;
+  EXPECT_EQ(gate.check(force, kNow, 1), live::Reject::kOutOfRange);
+  auto fast = imu_at(kNow - 8'000'000);
+  fast.omega_B.x = 30;  // 1700 deg/s: fast, but real
+  fast.f_B.z = 150;
+  EXPECT_EQ(gate.check(fast, kNow, 1), live::Reject::kNone);
+  armtrack_msg_Detection d{};
+  d.t_exposure_ns = kNow - 7'000'000;
+  d.state = armtrack_msg_DETECTION_OK;
+  d.u_px = 3e9;
+  d.v_px = 240;
+  EXPECT_EQ(gate.check(d, kNow), live::Reject::kOutOfRange);
+  EXPECT_NE(gate.counts().summary().find("out of range 3"), std::string::npos) << gate.counts().summary();
+}
+
+TEST(Session, a_calibration_or_subject_that_overflows_is_refused_in_plain_words) {
+  live::SessionSpec spec;
+  spec.patient_id = "P01";
+  spec.camera.K << 600, 0, 320, 0, 600, 240, 0, 0, 1;
+  spec.camera.t_cw = Eigen::Vector3d(0, -1.4, 2.0);
+  auto ok = live::make_session_info(spec, "S1", kNow);
+  EXPECT_EQ(live::session_problem(ok), "");
+  auto focal = ok;
+  focal.camera.camera_matrix[0] = 1e308;
+  EXPECT_NE(live::session_problem(focal).find("focal length"), std::string::npos);
+  auto tiny = ok;
+  tiny.camera.camera_matrix[4] = 4.9e-324;
+  EXPECT_NE(live::session_problem(tiny).find("focal length"), std::string::npos);
+  auto far = ok;
+  far.subject.p_shoulder_W.x = 1e300;
+  EXPECT_NE(live::session_problem(far).find("within 100 m"), std::string::npos);
+  auto cam = ok;
+  cam.camera.t_cw[2] = -1e200;
+  EXPECT_NE(live::session_problem(cam).find("t_cw"), std::string::npos);
+}
+
 TEST(Health, latency_percentiles_and_rate_over_the_report_period) {
   live::StreamStats st;
   st.expected_rate_hz = 100;

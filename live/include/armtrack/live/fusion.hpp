@@ -94,6 +94,8 @@ class PatientFusion {
   uint64_t arm_states() const { return arm_out_.samples; }
   uint64_t lagged_states() const { return lagged_sequence_; }
   uint64_t sessions_refused() const { return sessions_refused_; }
+  /// Estimates that came out non-finite (never published; the tracker restarted from the next data).
+  uint64_t estimates_dropped() const { return estimates_dropped_; }
 
  private:
   void open(const armtrack_msg_SessionInfo& info);
@@ -128,6 +130,8 @@ class PatientFusion {
   void note_clock(int64_t now_ns);
   ClockStepDetector clock_;  // the wall clock stepping back: estimator time is kept running
   uint64_t sessions_refused_ = 0;
+  uint64_t estimates_dropped_ = 0;
+  bool note_non_finite(const armtrack_msg_ArmState& s, const char* track);
   std::string last_refusal_;  // "session ID refused: why" (the latest)
 };
 

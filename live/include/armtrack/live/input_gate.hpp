@@ -9,7 +9,10 @@
 
 namespace armtrack::live {
 
-enum class Reject { kNone, kNotFinite, kTooOld, kFromFuture, kOutOfOrder, kWrongSensor, kCount };
+/// Why a sample was refused. kOutOfRange: finite but beyond any real sensor (an accelerometer over
+/// 2000 m/s^2, a gyro over 200 rad/s, a pixel over 10^6 from the image): such values overflow the
+/// estimator's arithmetic, so they are refused like NaN rather than fused.
+enum class Reject { kNone, kNotFinite, kTooOld, kFromFuture, kOutOfOrder, kWrongSensor, kOutOfRange, kCount };
 
 /// "not finite", "too old", ...
 const char* reject_name(Reject r);
