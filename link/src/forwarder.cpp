@@ -41,7 +41,13 @@ Forwarder::Session* Forwarder::by_id(const std::string& session_id) {
   return nullptr;
 }
 
-void Forwarder::on_hello(std::uint64_t epoch) {
+void Forwarder::on_hello(std::uint64_t epoch, std::uint64_t limit_bytes_s, Clock::time_point now) {
+  const double rate = 0.9 * static_cast<double>(limit_bytes_s);
+  if (rate != pace_rate_) {
+    pace_rate_ = rate;
+    pace_tokens_ = 0;
+    pace_last_ = now;
+  }
   const bool fresh = !epoch_ || *epoch_ != epoch || !online_;
   epoch_ = epoch;
   online_ = true;
@@ -64,6 +70,16 @@ void Forwarder::on_offline() {
   window_.reset();
 }
 
+// True while the batches sent are ahead of the pace (refills the bucket first; up to a second of
+// rate may be saved up, as the hospital allows two).
+bool Forwarder::paced_out(Clock::time_point now) {
+  if (pace_rate_ <= 0) return false;
+  const double dt = std::chrono::duration<double>(now - pace_last_).count();
+  pace_last_ = now;
+  pace_tokens_ = std::min(pace_rate_, pace_tokens_ + pace_rate_ * std::max(dt, 0.0));
+  return pace_tokens_ <= 0;
+}
+
 void Forwarder::go_back() {
   ++stats_.go_backs;
   in_flight_.clear();
@@ -73,7 +89,7 @@ void Forwarder::go_back() {
 }
 
 void Forwarder::on_ack(const armtrack_msg_LinkAck& ack, Clock::time_point now) {
-  if (ack.state == armtrack_msg_LINK_ACK_HELLO) return on_hello(ack.epoch);
+  if (ack.state == armtrack_msg_LINK_ACK_HELLO) return on_hello(ack.epoch, ack.rows, now);
   if (!epoch_ || ack.epoch != *epoch_) return;  // from before the hospital restarted
   if (ack.state == armtrack_msg_LINK_ACK_RECEIVED) {
     for (auto& f : in_flight_)
@@ -145,6 +161,7 @@ void Forwarder::send_manifest(Session& s, Clock::time_point now, std::vector<Out
   const auto raw = store::encode(s.manifest);
   m.raw_size = static_cast<std::uint32_t>(raw.size());
   m.payload = compress(raw, o_.zstd_level);
+  spend(m.payload.size());
   ++stats_.manifests;
   stats_.payload_bytes += m.payload.size();
   stats_.raw_bytes += raw.size();
@@ -155,7 +172,7 @@ void Forwarder::send_manifest(Session& s, Clock::time_point now, std::vector<Out
 
 bool Forwarder::send_batch(Session& s, const std::string& name, Stream& st, Clock::time_point now,
                            std::vector<Outgoing>& out) {
-  if (!st.marked || !window_.can_send(o_.batch_bytes / 2)) return false;
+  if (!st.marked || !window_.can_send(o_.batch_bytes / 2) || paced_out(now)) return false;
   // A running session's rows go out as the recorder commits them, a few times a second in small
   // batches (a burst of a second's rows would hold the live stream behind it); an ended session's up to
   // its last cursor as fast as the window allows.
@@ -187,6 +204,7 @@ bool Forwarder::send_batch(Session& s, const std::string& name, Stream& st, Cloc
     o.payload = compress(b.bytes, o_.zstd_level);
   }
   st.sent = o.last;
+  spend(o.payload.size());
   const std::size_t wire = o.payload.size() + 64;
   window_.on_sent(wire);
   in_flight_.push_back({o.batch_id, wire, now, false});
@@ -222,7 +240,7 @@ std::vector<Outgoing> Forwarder::next(Clock::time_point now) {
       auto it = std::next(s->streams.begin(), static_cast<std::ptrdiff_t>(s->turn % n));
       s->turn = (s->turn + 1) % n;
       idle = send_batch(*s, it->first, it->second, now, out) ? 0 : idle + 1;
-      if (!window_.can_send(o_.batch_bytes / 2)) return out;
+      if (!window_.can_send(o_.batch_bytes / 2) || paced_out(now)) return out;
     }
   }
   return out;
@@ -238,6 +256,7 @@ ForwarderStats Forwarder::stats() const {
   st.in_flight = window_.in_flight();
   st.base_rtt = window_.base_rtt();
   st.queueing = window_.queueing();
+  st.pace_bytes_s = pace_rate_;
   return st;
 }
 

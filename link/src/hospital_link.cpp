@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <armtrack/dds/clock.hpp>
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/link/hospital_link.hpp>
@@ -243,6 +244,9 @@ void HospitalLink::heartbeat(std::int64_t now) {
       live::set_text(hello.patient_id, c->patient);
       hello.state = armtrack_msg_LINK_ACK_HELLO;
       hello.epoch = epoch_;
+      // The patient's backfill limit (payload bytes a second), so that the home paces to it
+      // rather than losing batches to it (IDL: LinkAck.rows of a HELLO).
+      hello.rows = static_cast<std::uint64_t>(std::max(o_.max_kbit_per_patient, 0.0) * 125.0);
       hello.t_ns = now;
       c->ack.try_write(hello, now);
     }

@@ -109,17 +109,17 @@ TEST(LinkLoopback, copies_a_live_session_identically_across_a_hospital_crash) {
   EXPECT_NE(run(bin("sessions") + " list --db " + d + "/home.db").find("at the hospital"), std::string::npos);
 }
 
-// The per-patient limit as wired into the hospital: a home whose backfill needs more than its
-// limit is slowed, not cut: what is over the limit is dropped unacknowledged and sent again, the
-// hospital says so in its log, and the session still arrives identical.
-TEST(LinkLoopback, a_home_over_its_rate_limit_is_slowed_and_loses_nothing) {
+// The per-patient limit as wired into the hospital: it tells each home its backfill limit in its
+// heartbeat and drops what is over it unacknowledged (to be sent again); a home paces its backfill
+// to 90 % of it, so that nothing is lost to the limit, and the session arrives identical.
+TEST(LinkLoopback, a_home_under_a_backfill_limit_paces_to_it_and_loses_nothing) {
   TempDir dir;
   const std::string d = dir.path().string();
   Hospital h(d);
   run(bin("pki") + " init --dir " + h.pki);
   run(bin("pki") + " enroll --dir " + h.pki + " --patient P1");
-  // A session's rows need about 80 kbit/s of payload (125 rows/s of ~77 bytes): 48 is below it.
-  h.start({"--max-kbit-per-patient", "48"});
+  // A running session's rows need about 260 kbit/s (every track, compressed): 160 is below it.
+  h.start({"--max-kbit-per-patient", "160"});
   const auto t0 = std::chrono::steady_clock::now();
   auto home = start("home",
                     {bin("home"),
@@ -151,8 +151,9 @@ TEST(LinkLoopback, a_home_over_its_rate_limit_is_slowed_and_loses_nothing) {
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   expect_identical(d + "/home.db", h.db);
   const std::string log = read_file(h.log);
-  EXPECT_NE(log.find("sends faster than its limit (48 kbit/s of backfill"), std::string::npos) << log;
-  std::printf("# rate limit 48 kbit/s: a 12 s session arrived whole %.0f s after the home started\n", took);
+  EXPECT_EQ(log.find("sends faster than its limit"), std::string::npos) << log;
+  std::printf("# backfill limit 160 kbit/s: a 12 s session arrived whole %.0f s after the home started\n",
+              took);
 }
 
 TEST(LinkLoopback, refuses_other_cas_expired_permissions_other_partitions_and_other_patients_data) {

@@ -4,9 +4,11 @@
 #include <armtrack/link/forwarder.hpp>
 #include <armtrack/link/inbox.hpp>
 #include <armtrack/link/link_health.hpp>
+#include <armtrack/link/rate_limit.hpp>
 #include <armtrack/live/convert.hpp>
 #include <armtrack/store/session_writer.hpp>
 
+#include <cstdio>
 #include <functional>
 #include <random>
 
@@ -96,6 +98,61 @@ TEST(LinkProtocol, loses_nothing_on_a_wire_that_drops_a_tenth_of_everything) {
   EXPECT_EQ(imu_rows(dir.path / "hospital.db", "S0"), 800);
   EXPECT_EQ(imu_rows(dir.path / "hospital.db", "S1"), 800);
   EXPECT_GT(fwd.stats().go_backs, 0u);
+}
+
+// The hospital drops what is over a patient's backfill limit (HospitalLink's RateLimit, 2 s of
+// burst), and says the limit in its hello: the home paces to it and loses (almost) nothing to it.
+// Told nothing, the home loses batches to the limit and waits out retransmit timeouts.
+struct Limited {
+  int rounds = -1;
+  std::uint64_t refused = 0, go_backs = 0;
+};
+Limited exchange_limited(const std::filesystem::path& dir, double limit_bytes_s, bool told) {
+  record(dir / "home.db", 1, 3000);
+  Forwarder fwd(dir / "home.db", "P1");
+  Inbox inbox(dir / "hospital.db", 9);
+  RateLimit limit(limit_bytes_s, 2 * limit_bytes_s);
+  Clock::time_point now = Clock::now();
+  const std::int64_t t0 = 1'000'000'000;
+  armtrack_msg_LinkAck hello{};
+  hello.state = armtrack_msg_LINK_ACK_HELLO;
+  hello.epoch = inbox.epoch();
+  hello.rows = told ? static_cast<std::uint64_t>(limit_bytes_s) : 0;
+  Limited out;
+  for (int r = 0; r < 20000 && out.rounds < 0; ++r) {
+    now += std::chrono::milliseconds(20);
+    const std::int64_t t = t0 + r * 20'000'000LL;
+    if (r % 50 == 0) fwd.on_ack(hello, now);
+    for (const auto& o : fwd.next(now)) {
+      const auto sample = to_sample("P1", o);
+      if (!limit.take(static_cast<double>(sample.payload._length), t)) continue;
+      fwd.on_ack(inbox.receive("P1", sample), now + std::chrono::milliseconds(5));
+    }
+    for (const auto& a : inbox.commit()) fwd.on_ack(a, now + std::chrono::milliseconds(10));
+    if (fwd.stats().sessions_pending == 0 && r > 0) out.rounds = r;
+  }
+  out.refused = limit.refused();
+  out.go_backs = fwd.stats().go_backs;
+  EXPECT_EQ(imu_rows(dir / "hospital.db", "S0"), 3000);
+  return out;
+}
+
+TEST(LinkProtocol, a_home_told_its_limit_paces_to_it_instead_of_losing_batches_to_it) {
+  TempDir paced_dir, blind_dir;
+  const double limit = 20'000;  // payload bytes a second
+  const Limited paced = exchange_limited(paced_dir.path, limit, true);
+  const Limited blind = exchange_limited(blind_dir.path, limit, false);
+  std::printf(
+      "# backfill limit %.0f B/s: paced %.1f s (%llu batches over the limit), untold %.1f s (%llu over, %llu "
+      "go-backs)\n",
+      limit, paced.rounds * 0.02, static_cast<unsigned long long>(paced.refused), blind.rounds * 0.02,
+      static_cast<unsigned long long>(blind.refused), static_cast<unsigned long long>(blind.go_backs));
+  ASSERT_GT(paced.rounds, 0);
+  ASSERT_GT(blind.rounds, 0);
+  EXPECT_EQ(paced.go_backs, 0u);
+  EXPECT_LE(paced.refused, 2u);
+  EXPECT_GT(blind.refused, 0u);
+  EXPECT_LT(paced.rounds, blind.rounds);
 }
 
 TEST(LinkProtocol, a_restarted_hospital_resumes_from_its_disk) {

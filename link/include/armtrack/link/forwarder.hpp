@@ -61,6 +61,7 @@ struct ForwarderStats {
   std::uint64_t resends = 0;        ///< streams the hospital asked again (checksum differed)
   std::size_t window = 0, in_flight = 0;
   std::chrono::nanoseconds base_rtt{0}, queueing{0};
+  double pace_bytes_s = 0;  ///< batches paced to this (90 % of the hospital's limit; 0 = not paced)
 };
 
 class Forwarder {
@@ -70,8 +71,10 @@ class Forwarder {
   Forwarder(const std::filesystem::path& db, std::string patient, ForwarderOptions o = {});
 
   /// A heartbeat of the hospital: the first one, or one of a new epoch (a restarted hospital),
-  /// starts over: manifests out, marks awaited, nothing in flight.
-  void on_hello(std::uint64_t epoch);
+  /// starts over: manifests out, marks awaited, nothing in flight. `limit_bytes_s` is the
+  /// hospital's backfill limit for this patient (payload bytes a second, 0 = none): batches are
+  /// paced to 90 % of it, since what goes over it is dropped there and costs a retransmit timeout.
+  void on_hello(std::uint64_t epoch, std::uint64_t limit_bytes_s = 0, Clock::time_point now = Clock::now());
   /// A receipt, commit, completion or resend of the hospital.
   void on_ack(const armtrack_msg_LinkAck& ack, Clock::time_point now);
   /// The hospital is gone: nothing is in flight any more; sending resumes at its next hello.
@@ -112,6 +115,8 @@ class Forwarder {
   bool send_batch(Session& s, const std::string& name, Stream& st, Clock::time_point now,
                   std::vector<Outgoing>& out);
   void go_back();
+  bool paced_out(Clock::time_point now);
+  void spend(std::size_t payload_bytes) { pace_tokens_ -= static_cast<double>(payload_bytes); }
   Session* by_id(const std::string& session_id);
 
   store::ReplicationSource source_;
@@ -124,6 +129,9 @@ class Forwarder {
   bool online_ = false;
   Clock::time_point last_scan_{};
   std::uint64_t next_batch_id_ = 1;
+  // Pacing to the hospital's limit: a token bucket of payload bytes (may run into debt by one batch).
+  double pace_rate_ = 0, pace_tokens_ = 0;
+  Clock::time_point pace_last_{};
   ForwarderStats stats_;
 };
 
