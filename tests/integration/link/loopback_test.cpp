@@ -61,6 +61,41 @@ std::vector<std::string> home_link(const Hospital& h, const std::string& patient
           "lo"};
 }
 
+// `armtrack home` for patient P1 as the tests run it: one simulated circle session of `seconds`, on
+// loopback, exiting once everything is at the hospital (or after `send_timeout` s). Its own bus (a
+// domain of its own): ctest runs these tests side by side, and two homes of patient P1 on one
+// domain would record each other's samples.
+Process start_home(const Hospital& h, const std::string& d, int seconds, int send_timeout) {
+  return start(
+      "home",
+      {bin("home"),
+       "--patient",
+       "P1",
+       "--pki",
+       h.pki + "/homes/P1",
+       "--hospital",
+       "127.0.0.1",
+       "--hospital-port",
+       std::to_string(h.port),
+       "--wan-interface",
+       "lo",
+       "--db",
+       d + "/home.db",
+       "--logs",
+       d + "/home-logs",
+       "--simulate",
+       "circle",
+       "--sessions",
+       "1",
+       "--session-duration",
+       std::to_string(seconds),
+       "--exit-when-sent",
+       "--send-timeout",
+       std::to_string(send_timeout)},
+      d + "/home.log",
+      {{"CYCLONEDDS_URI", bus_config(d + "/home-bus.xml", 100 + static_cast<int>(::getpid() % 50))}});
+}
+
 TEST(LinkLoopback, copies_a_live_session_identically_across_a_hospital_crash) {
   TempDir dir;
   const std::string d = dir.path().string();
@@ -68,32 +103,7 @@ TEST(LinkLoopback, copies_a_live_session_identically_across_a_hospital_crash) {
   run(bin("pki") + " init --dir " + h.pki);
   run(bin("pki") + " enroll --dir " + h.pki + " --patient P1");
   h.start();
-  auto home = start("home",
-                    {bin("home"),
-                     "--patient",
-                     "P1",
-                     "--pki",
-                     h.pki + "/homes/P1",
-                     "--hospital",
-                     "127.0.0.1",
-                     "--hospital-port",
-                     std::to_string(h.port),
-                     "--wan-interface",
-                     "lo",
-                     "--db",
-                     d + "/home.db",
-                     "--logs",
-                     d + "/home-logs",
-                     "--simulate",
-                     "circle",
-                     "--sessions",
-                     "1",
-                     "--session-duration",
-                     "20",
-                     "--exit-when-sent",
-                     "--send-timeout",
-                     "120"},
-                    d + "/home.log");
+  auto home = start_home(h, d, 20, 120);
   // Live first: ArmState reaches the hospital's status while the session runs.
   ASSERT_TRUE(wait_until([&] { return patient_status(h.status, "P1").value("live_arm", 0) > 50; }, 90s))
       << read_file(h.log) << read_file(d + "/home.log");
@@ -121,32 +131,7 @@ TEST(LinkLoopback, a_home_under_a_backfill_limit_paces_to_it_and_loses_nothing) 
   // A running session's rows need about 260 kbit/s (every track, compressed): 160 is below it.
   h.start({"--max-kbit-per-patient", "160"});
   const auto t0 = std::chrono::steady_clock::now();
-  auto home = start("home",
-                    {bin("home"),
-                     "--patient",
-                     "P1",
-                     "--pki",
-                     h.pki + "/homes/P1",
-                     "--hospital",
-                     "127.0.0.1",
-                     "--hospital-port",
-                     std::to_string(h.port),
-                     "--wan-interface",
-                     "lo",
-                     "--db",
-                     d + "/home.db",
-                     "--logs",
-                     d + "/home-logs",
-                     "--simulate",
-                     "circle",
-                     "--sessions",
-                     "1",
-                     "--session-duration",
-                     "12",
-                     "--exit-when-sent",
-                     "--send-timeout",
-                     "240"},
-                    d + "/home.log");
+  auto home = start_home(h, d, 12, 240);
   ASSERT_EQ(home->wait(300s), 0) << read_file(d + "/home.log") << read_file(h.log);
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   expect_identical(d + "/home.db", h.db);
