@@ -37,15 +37,24 @@ InertialIncrement increment_to(const NodeData& d, double t) {
   return inc;
 }
 
-// Along-ray offset c of the elbow from the tangent point of its wrist's camera ray (the length
-// constraint's roots are 2|c| apart, the other one at p - 2 c d).
-double tangent_offset(const CameraModel& camera, const NodeData& d, const NodeVec& x, const Subject& subject,
-                      Eigen::Vector3d* dir_W) {
+// The length constraint's geometry at a node: the elbow's along-ray offset c from the tangent point of
+// its wrist's camera ray (direction dir_W), and the half separation h of the two roots, at c = +-h (0
+// where the ray misses the upper-arm sphere). h depends on the ray and the forearm, not on the depth.
+struct RootGeometry {
+  double c = 0.0, h = 0.0;
+  Eigen::Vector3d dir_W = Eigen::Vector3d::UnitZ();
+};
+RootGeometry root_geometry(const CameraModel& camera, const NodeData& d, const NodeVec& x,
+                           const Subject& subject) {
   const Eigen::Vector3d p = x.head<3>();
   const Eigen::Vector3d u = d.node.q_W_B * Eigen::Vector3d(subject.forearm_length, 0.0, 0.0);
-  const Eigen::Vector3d e = p - u + x.tail<3>().cross(u);
-  *dir_W = (p - camera_center_W(camera)).normalized();
-  return (e - subject.p_shoulder_W).dot(*dir_W);
+  const Eigen::Vector3d e = p - u + x.tail<3>().cross(u) - subject.p_shoulder_W;
+  RootGeometry g;
+  g.dir_W = (p - camera_center_W(camera)).normalized();
+  g.c = e.dot(g.dir_W);
+  const double perp2 = e.squaredNorm() - g.c * g.c;
+  g.h = std::sqrt(std::max(0.0, subject.upper_arm_length * subject.upper_arm_length - perp2));
+  return g;
 }
 
 }  // namespace
@@ -61,6 +70,8 @@ FixedLagSmoother::Impl::Impl(const CameraModel& c, const Subject& s, const EkfOp
 
 void FixedLagSmoother::Impl::restart() {
   data.clear();
+  has_out = false;
+  handover_W.setZero();
   hyps.clear();
   rejections = 0;
   t_passage = -std::numeric_limits<double>::infinity();
@@ -244,43 +255,64 @@ void FixedLagSmoother::Impl::settle() {
     hyps.pop_back();
     t_passage = t_question;
     ++stats.switched;
+  } else if (delta < -o.follow_margin) {
+    // Still open, but the other root is now the likelier: follow it (the output hands over smoothly).
+    std::swap(hyps[0], hyps[1]);
+    ++stats.followed_other;
   }
 }
 
 void FixedLagSmoother::Impl::spawn_mirror() {
-  if (hyps.size() != 1 || o.tangent_m <= 0.0) return;
-  const Hypothesis& a = hyps[0];
+  if (hyps.empty() || o.tangent_m <= 0.0) return;
   const std::size_t n = data.size();
-  std::vector<double> c(n);
-  std::vector<Eigen::Vector3d> dir(n);
-  for (std::size_t j = 0; j < n; ++j) c[j] = tangent_offset(camera, data[j], a.x[j], subject, &dir[j]);
+  std::vector<RootGeometry> g(n);
+  for (std::size_t j = 0; j < n; ++j) g[j] = root_geometry(camera, data[j], hyps[0].x[j], subject);
   // Only once the roots are far enough apart to be two local minima of the window's cost (the length
-  // residual's barrier between them grows as c^2 / (2 L1)), and more so than at a try that merged.
-  const double separation = 2.0 * std::abs(c[n - 1]);
+  // residual's barrier between them grows as h^2 / (2 L1)).
+  const double separation = 2.0 * g[n - 1].h;
   if (separation < o.spawn_separation_m) return;
-  // The passage: the newest node where the elbow came nearest its tangent point (a local minimum of
-  // |c| below tangent_m) since the last question closed.
+  // The passage: the newest node where the two roots came nearest each other (a local minimum of h
+  // below tangent_m) since the question last closed, or since the open one's passage. h is the ray's
+  // and the forearm's, not the depth's: both roots in play see the same passages.
+  const double after = hyps.size() == 2 ? t_question + o.passage_gap_s : t_passage;
   std::size_t m = n;
   for (std::size_t j = n - 1; j-- > 0;) {
-    if (data[j].node.t <= t_passage) break;
-    if (std::abs(c[j]) >= o.tangent_m) continue;
-    if (m == n || std::abs(c[j]) <= std::abs(c[m]))
+    if (data[j].node.t <= after) break;
+    if (g[j].h >= o.tangent_m) continue;
+    if (m == n || g[j].h <= g[m].h)
       m = j;
-    else if (std::abs(c[j]) > std::abs(c[m]) + 0.01)
-      break;  // |c| rises again before it: m is the newest minimum
+    else if (g[j].h > g[m].h + 0.01)
+      break;  // h rises again before it: m is the newest minimum
   }
-  if (m == n || data[m].node.t <= t_passage) return;
+  if (m == n || data[m].node.t <= after) return;
   if (data[m].node.t == t_tried && separation < 1.5 * tried_separation) return;
-  // The other root: p' = p - 2 c d after the passage; its velocity v' = v - 2 d(c d)/dt (differences
-  // of the offsets between neighbouring nodes).
+  if (hyps.size() == 2) {
+    // A new passage while the last one is open: the roots swap only at passages, so the lineage kept
+    // through the last one is settled as the likelier over all the data since (inertial and pixel),
+    // and the new passage gets its own question (at most two roots in play: the cost stays bounded).
+    if (hyps[1].cost < hyps[0].cost) {
+      std::swap(hyps[0], hyps[1]);
+      ++stats.switched;
+    }
+    hyps.pop_back();
+    t_passage = t_question;
+  }
+  // The other root after the passage, at p + (c' - c) d: c' = -sign(c) max(|c|, h), the mirror of the
+  // elbow's offset, or the other root where the followed estimate lies between them; velocity from the
+  // differences of the offsets between neighbouring nodes.
+  const Hypothesis& a = hyps[0];
   Hypothesis b = a;
-  const auto offset = [&](std::size_t j) -> Eigen::Vector3d {
-    return j > m ? Eigen::Vector3d(c[j] * dir[j]) : Eigen::Vector3d::Zero();
-  };
+  const double newest_sign = g[n - 1].c >= 0.0 ? 1.0 : -1.0;
+  std::vector<Eigen::Vector3d> offset(n, Eigen::Vector3d::Zero());
+  for (std::size_t j = m + 1; j < n; ++j) {
+    const double sign = std::abs(g[j].c) > 1e-3 ? (g[j].c >= 0.0 ? 1.0 : -1.0) : newest_sign;
+    const double c_other = -sign * std::max(std::abs(g[j].c), g[j].h);
+    offset[j] = (c_other - g[j].c) * g[j].dir_W;
+  }
   for (std::size_t j = m + 1; j < n; ++j) {
     const std::size_t lo = j - 1, hi = std::min(j + 1, n - 1);
-    b.x[j].head<3>() -= 2.0 * offset(j);
-    b.x[j].segment<3>(3) -= 2.0 * (offset(hi) - offset(lo)) / (data[hi].node.t - data[lo].node.t);
+    b.x[j].head<3>() += offset[j];
+    b.x[j].segment<3>(3) += (offset[hi] - offset[lo]) / (data[hi].node.t - data[lo].node.t);
   }
   t_question = t_tried = data[m].node.t;
   tried_separation = separation;
@@ -319,8 +351,31 @@ void FixedLagSmoother::Impl::output(double t_until) {
     const std::size_t own = d.closed ? d.after.size() - 1 : d.after.size();  // the last is the next node
     for (std::size_t i = 0; i < own; ++i) samples.push_back(&d.after[i]);
     for (const Sample* s : samples) {
+      if (s->t == t_out && has_out) {
+        // The window's present answer for the state given out last: where it moved (a root switched,
+        // or a re-solve), the track hands over from what it showed instead of jumping.
+        const ArmEstimate now = estimate_at(hyps[0], j, *s);
+        handover_W = last_out_W - now.p_wrist_W;
+      }
       if (s->t <= t_out || s->t > t_until) continue;
-      ready.push_back(describe(j, *s));
+      ArmEstimate e = describe(j, *s);
+      const double dt = has_out ? s->t - t_out : 0.0;
+      // The hand-over fades with time constant handover_tau_s, at most max_handover_step_m per state.
+      const double norm = handover_W.norm();
+      if (norm > 0.0) {
+        const double shrink =
+            std::min(norm, std::min(o.max_handover_step_m, norm * (1.0 - std::exp(-dt / o.handover_tau_s))));
+        handover_W *= (norm - shrink) / norm;
+      }
+      e.p_wrist_W += handover_W;
+      e.p_elbow_W += handover_W;
+      const Eigen::Matrix3d spread = handover_W * handover_W.transpose();
+      e.cov_wrist_W += spread;
+      e.cov_elbow_W += spread;
+      e.angles = joint_angles(subject, e.p_shoulder_W, e.p_elbow_W, e.p_wrist_W);
+      last_out_W = e.p_wrist_W;
+      has_out = true;
+      ready.push_back(e);
       t_out = s->t;
     }
   }

@@ -122,6 +122,9 @@ struct FixedLagSmoother::Impl {
   double t_tried = -std::numeric_limits<double>::infinity();  ///< the passage of the last try
   double tried_separation = 0.0;                              ///< the roots' separation at that try, m
   bool td_released = false;
+  bool has_out = false;                                  ///< a state was given out since the start
+  Eigen::Vector3d last_out_W = Eigen::Vector3d::Zero();  ///< the wrist given out last
+  Eigen::Vector3d handover_W = Eigen::Vector3d::Zero();  ///< added to the followed root's states
   double length_weight = 1.0;  ///< graduated non-convexity: the length residual's weight in a first pass
   int rejections = 0;
   FixedLagStats stats;

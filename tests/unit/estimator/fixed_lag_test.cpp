@@ -127,16 +127,60 @@ TEST(FixedLag, lagged_track_beats_the_causal_one_without_jumps_and_is_given_lag_
     // Its covariance covers its error (the issue's 0.90..0.98 band, with a session's sampling slack).
     EXPECT_GE(l.inside95, 0.88);
     EXPECT_LE(l.inside95, 0.995);
+    // No jump, root switches included: a wrist at 3 m/s moves 3 cm in 10 ms.
+    EXPECT_LT(l.max_step, 0.03);
     if (pattern == io::SimPattern::kCircle) {
-      // The circle's tangent passages: the smoother still follows the wrong root for up to ~2 s on
+      // The circle's tangent passages: the smoother still follows the wrong root for up to ~0.5 s on
       // some of them (flagged ambiguous; issue #16's open miss), but it is well ahead of the filter.
       EXPECT_LT(l.wrist_rmse, 0.75 * c.wrist_rmse);
     } else {
       EXPECT_LT(l.wrist_rmse, 0.025);
-      EXPECT_LT(l.max_step, 0.03);  // no jump: a wrist at 3 m/s moves 3 cm in 10 ms
       EXPECT_LT(l.wrist_rmse, c.wrist_rmse);
     }
   }
+}
+
+// The longest stretch of states (after t0) whose wrist error is over `over`, s.
+double longest_wrong_s(const std::vector<ArmEstimate>& estimates, const std::vector<TruthSample>& truth,
+                       double t0, double over) {
+  double longest = 0.0, since = -1.0;
+  std::size_t j = 0;
+  for (const auto& s : estimates) {
+    while (j + 1 < truth.size() && truth[j + 1].t <= s.t + 1e-9) ++j;
+    if (s.t < t0 || std::abs(truth[j].t - s.t) > 1e-6) continue;
+    if ((s.p_wrist_W - truth[j].p_wrist_W).norm() > over) {
+      if (since < 0.0) since = s.t;
+      longest = std::max(longest, s.t - since);
+    } else {
+      since = -1.0;
+    }
+  }
+  return longest;
+}
+
+// Rectangle seed 5 grazes a tangent point at 11-12 s and leaves it on the root it came from, where the
+// smoother's followed copy carries on across to the other one (the wrong root first); the causal filter
+// stays on the wrong root for seconds. The mirror copy wins within L and the track hands over to it
+// without a jump.
+TEST(FixedLag, switches_from_the_wrong_root_within_lag_without_a_jump) {
+#ifdef ARMTRACK_SANITIZED
+  GTEST_SKIP() << "a 30 s session: too slow unoptimised under the sanitizers";
+#endif
+  const auto sim = session(io::SimPattern::kRectangle, 5, 30.0);
+  const LagRun r = run(sim, 0.5);
+  const Scores c = score(r.causal, sim.session.truth, 1.0), l = score(r.lagged, sim.session.truth, 1.0);
+  const double wrong_c = longest_wrong_s(r.causal, sim.session.truth, 1.0, 0.05);
+  const double wrong_l = longest_wrong_s(r.lagged, sim.session.truth, 1.0, 0.05);
+  std::printf(
+      "rectangle 5: causal %.2f cm, %.2f s at most over 5 cm; lagged %.2f cm, %.2f s at most over 5 cm, "
+      "step %.1f cm; followed the other root %ld times, switched %ld, spawned %ld\n",
+      c.wrist_rmse * 100, wrong_c, l.wrist_rmse * 100, wrong_l, l.max_step * 100, r.stats.followed_other,
+      r.stats.switched, r.stats.spawned);
+  EXPECT_GT(wrong_c, 1.0);  // the session does take the wrong root
+  EXPECT_GT(r.stats.followed_other + r.stats.switched, 0);
+  EXPECT_LT(wrong_l, 0.5);
+  EXPECT_LT(l.max_step, 0.03);
+  EXPECT_LT(l.wrist_rmse, c.wrist_rmse);
 }
 
 // The marginalisation prior stands in for the data that left the window: a short window gives the

@@ -27,15 +27,22 @@
 //   the Schur complement of the residuals that touch it, linearised at the current estimate (as in
 //   OKVIS and VINS-Mono); the result is a Gaussian prior on the next node and the globals (bias, td),
 //   with the bias' Gauss-Markov and td's random-walk process noise added for the time it spans.
-// - The root question is settled inside the window: where the estimate's elbow passes its ray's
-//   tangent point (along-ray offset c from it below tangent_m) and then leaves it, the window is copied
-//   with every later node reflected to the other root, and both copies are solved on every node. The
-//   one whose total cost (window + prior + what was marginalised) is lower by decision_margin wins
-//   (after max_undecided_s, the lower one). Until then the output follows the copy first solved and its
-//   states are flagged ambiguous, each with the two copies' mixture covariance (weights exp(-cost))
-//   about it, which spans both roots. A win of the other copy after states of the passage were given
-//   out is a step in the track (counted in switched). At the start the first fix's two roots are the
-//   two copies.
+// - The root question is settled inside the window. A passage is where the two roots of the length
+//   constraint come within tangent_m of each other (their half separation h, set by the wrist's ray
+//   and the forearm, at a local minimum below it): the roots can swap only there. Once they are
+//   spawn_separation_m apart again, the window is copied with every node after the passage moved to the
+//   other root (the mirror of the elbow's along-ray offset c, or the other root where the estimate lies
+//   between them), and both copies are solved on every node. The one whose total cost (window + prior
+//   + what was marginalised: pixels, length, inertial and orientation terms after the passage) is lower
+//   by decision_margin wins (after max_undecided_s, the lower one). While undecided the output follows
+//   the lower-cost copy (with follow_margin of hysteresis); a new passage while one is open settles the
+//   open one as the likelier and opens its own (a hypothesis is a root choice per passage, at most two
+//   in play). Undecided states are flagged ambiguous, each with the two copies' mixture covariance
+//   (weights exp(-cost)) about it, which spans both roots. At the start the first fix's two roots are
+//   the two copies.
+// - The track given out never jumps: when the followed copy changes (or a re-solve moves the state
+//   given out last), the difference to what was shown fades in with handover_tau_s, at most
+//   max_handover_step_m per state, and is added to the states' covariance while it lasts.
 #include <armtrack/estimator/ekf.hpp>
 #include <armtrack/estimator/residuals/inertial_residual.hpp>
 #include <armtrack/estimator/types.hpp>
@@ -64,11 +71,16 @@ struct FixedLagOptions {
   double orientation_tau_s = 0.0;  ///< its correlation time in the window, s (0: the tracker's)
   double gate_px = 30.0;      ///< detections further than this from the window's estimate are dropped, px
   double robust_scale = 2.5;  ///< Huber scale of the whitened reprojection residual
-  double tangent_m =
-      0.04;  ///< a passage: the elbow's along-ray offset c from its ray's tangent point below this, m
-  double spawn_separation_m = 0.12;  ///< the other root is tried once the roots are this far apart again, m
-  double decision_margin = 3.0;      ///< cost (half chi-square) by which a root must win to end the question
-  double merge_distance_m = 0.02;    ///< two copies closer than this everywhere are one, m
+  double tangent_m = 0.04;    ///< a passage: the roots' half separation h below this, m
+  /// The other root is tried once the roots are this far apart again, m (0.12 measured the same
+  /// accuracy and tries it 0.1-0.3 s later on slow passages).
+  double spawn_separation_m = 0.08;
+  double decision_margin = 3.0;  ///< cost (half chi-square) by which a root must win to end the question
+  double follow_margin = 0.5;    ///< while undecided, the output follows the other root once it leads by this
+  double passage_gap_s = 0.2;    ///< a passage this long after the open question's is a new one, s
+  double handover_tau_s = 0.1;   ///< a change of the followed state fades in with this time constant, s
+  double max_handover_step_m = 0.015;  ///< ... by at most this much per state, m
+  double merge_distance_m = 0.02;      ///< two copies closer than this everywhere are one, m
   double max_undecided_s = 3.0;  ///< the question is closed (likelier kept) this long after the passage, s
   int reinit_after_rejections = 15;  ///< consecutive gated-out detections that restart the smoother
   /// td is held at 0 this long after the first fix, s: while the velocity is still unknown, proj(p + v td)
@@ -81,9 +93,10 @@ struct FixedLagOptions {
 struct FixedLagStats {
   long solves = 0;
   long iterations = 0;
-  long spawned = 0;   ///< second roots tried
-  long switched = 0;  ///< decisions for the second root
-  long rejected = 0;  ///< detections gated out
+  long spawned = 0;         ///< second roots tried
+  long switched = 0;        ///< decisions for the second root
+  long followed_other = 0;  ///< undecided questions where the output moved to the other root
+  long rejected = 0;        ///< detections gated out
   long restarts = 0;
   long marginalised = 0;  ///< nodes moved into the prior
 };
