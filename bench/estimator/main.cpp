@@ -136,6 +136,29 @@ void speed(double minutes) {
   g_missed += lag_ok ? 0 : 1;
 }
 
+// Issue #16 item 4: the deterministic method's wrist root on flexion (upper-arm IMU), seeds 1..n.
+int flexion_seeds(int seeds, double duration_s) {
+  double worst_rmse = 0.0, worst_p99 = 0.0;
+  int over = 0;
+  std::printf("  deterministic on flexion, seeds 1-%d (wrist rmse/p99 cm):", seeds);
+  for (int seed = 1; seed <= seeds; ++seed) {
+    io::SimOptions o;
+    o.pattern = io::SimPattern::kFlexion;
+    o.imu_segment = est::ImuSegment::kUpperArm;
+    o.duration_s = duration_s;
+    o.seed = static_cast<std::uint64_t>(seed);
+    const auto a = run(io::simulate(o), est::Method::kDeterministic, false);
+    std::printf(" %.1f/%.1f", a.wrist.rmse_m * 100, a.wrist.p99_m * 100);
+    worst_rmse = std::max(worst_rmse, a.wrist.rmse_m);
+    worst_p99 = std::max(worst_p99, a.wrist.p99_m);
+    over += a.wrist.rmse_m > 0.04 || a.wrist.p99_m > 0.08 ? 1 : 0;
+  }
+  const bool ok = over == 0;
+  std::printf("\n    worst wrist %.2f cm, p99 %.2f cm, %d session(s) over (target <= 4, p99 <= 8)%s\n",
+              worst_rmse * 100, worst_p99 * 100, over, ok ? "" : "  MISSED");
+  return ok ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,6 +167,7 @@ int main(int argc, char** argv) {
   double lag = 0.5;
   int64_t lag_seeds = 5;
   bool lag_only = false;
+  bool flexion_only = false;
   live::Options opts("armtrack-bench-estimator",
                      "Sim sessions at the issue's noise, fused by every method; prints the table and exits 1 "
                      "when a target is missed. Error analysis (camera-frame axes, conditioning bins, "
@@ -154,6 +178,7 @@ int main(int argc, char** argv) {
   opts.add("lag", lag, "the fixed-lag track's L, s (its block: seeds x circle/rectangle/reach)");
   opts.add("lag-seeds", lag_seeds, "seeds per pattern in the fixed-lag block (0: no block)");
   opts.add("lag-only", lag_only, "only the fixed-lag block");
+  opts.add("flexion-only", flexion_only, "only the deterministic method on flexion, seeds 1-15");
   opts.allow_positionals("[DURATION_S]");
   if (const auto st = opts.parse(argc, argv); st != live::ParseStatus::kRun)
     return st == live::ParseStatus::kExitOk ? 0 : 2;
@@ -190,6 +215,11 @@ int main(int argc, char** argv) {
     patterns = {*p};
     flexion = false;
   }
+  if (flexion_only) {
+    const int missed = flexion_seeds(15, duration);
+    std::printf("%d target(s) missed\n", missed);
+    return missed == 0 ? 0 : 1;
+  }
   if (lag_only) {
     const int missed = bench::lagged_block(static_cast<int>(lag_seeds), duration, lag);
     std::printf("%d target(s) missed\n", missed);
@@ -214,6 +244,7 @@ int main(int argc, char** argv) {
   const bool ok = det.elbow.rmse_m <= 0.015 && det.wrist.rmse_m <= 0.04 && det.missing == 0;
   std::printf("    target elbow <= 1.5, wrist <= 4.0%s\n", ok ? "" : "  MISSED");
   g_missed += ok ? 0 : 1;
+  g_missed += flexion_seeds(15, duration);
   speed(10.0);
   if (lag_seeds > 0) g_missed += bench::lagged_block(static_cast<int>(lag_seeds), duration, lag);
   std::printf("%d target(s) missed\n", g_missed);

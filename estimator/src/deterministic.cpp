@@ -96,6 +96,7 @@ std::optional<DeterministicFix> DeterministicSolver::solve(const CameraModel& ca
       intersect_ray_sphere(ray, fix.p_elbow_W, subject.forearm_length, options_.epsilon_m);
   fix.roots = hits.count;
   fix.within_epsilon = hits.within_epsilon;
+  bool filtered_fix = false;  // the wrist is the flexion filter's (on the hinge's arc, not on the ray)
   if (hits.count == 0) {
     // eq. (12) not met: the previous frame's wrist, carried by the current orientation.
     const auto carried = wrist_between_frames(subject, q_W_B, last_ ? last_->t : t);
@@ -103,21 +104,71 @@ std::optional<DeterministicFix> DeterministicSolver::solve(const CameraModel& ca
     fix.p_wrist_W = *carried;
     fix.alpha_rad = last_->alpha_rad;
   } else {
+    const bool filtered = options_.flexion_accel_density > 0.0 && flexion_.has_value();
+    const Flexion pred = filtered ? predicted_flexion(t) : Flexion{};
     double best = 0.0;
     for (int i = 0; i < hits.count; ++i) {
       const Eigen::Vector3d w = ray.origin_W + hits.lambda[i] * ray.dir_W;
-      const double cost = root_cost(subject, q_W_B, fix.p_elbow_W, w, t);
+      double cost = root_cost(subject, q_W_B, fix.p_elbow_W, w, t);
+      if (filtered) {
+        // Continuity of the hinge angle: the root's alpha against the filter's prediction.
+        const double a = hinge_angle_B(subject.side, q_W_B.conjugate() * (w - fix.p_elbow_W));
+        cost += (a - pred.x(0)) * (a - pred.x(0)) / (pred.P(0, 0) + 0.05 * 0.05);
+      }
       if (i == 0 || cost < best) {
         best = cost;
         fix.p_wrist_W = w;
       }
     }
     fix.alpha_rad = hinge_angle_B(subject.side, q_W_B.conjugate() * (fix.p_wrist_W - fix.p_elbow_W));
+    if (options_.flexion_accel_density > 0.0) {
+      // The frame's alpha, its std from the wrist's (pixel and orientation errors over the forearm).
+      set_covariances(camera, subject, q_W_B, ray, fix);
+      const double s_a = std::max(options_.min_flexion_sigma_rad,
+                                  std::sqrt(fix.cov_wrist_W.trace()) / subject.forearm_length);
+      if (!filtered) {
+        flexion_ = Flexion{t, {fix.alpha_rad, 0.0}, Eigen::Vector2d(s_a * s_a, 1.0).asDiagonal()};
+      } else {
+        Flexion f = pred;
+        const Eigen::Vector2d K = f.P.col(0) / (f.P(0, 0) + s_a * s_a);
+        f.x += K * (fix.alpha_rad - f.x(0));
+        f.P -= K * f.P.row(0);
+        flexion_ = f;
+        fix.alpha_rad = f.x(0);
+        fix.p_wrist_W =
+            fix.p_elbow_W + subject.forearm_length * (q_W_B * forearm_direction_B(subject.side, f.x(0)));
+        filtered_fix = true;
+      }
+    }
   }
   set_covariances(camera, subject, q_W_B, ray, fix);
+  if (filtered_fix) {
+    // The filtered wrist: the elbow's error plus the filtered alpha's along the forearm's arc.
+    constexpr double h = 1e-4;
+    const Eigen::Vector3d J = subject.forearm_length *
+                              (q_W_B * (forearm_direction_B(subject.side, flexion_->x(0) + h) -
+                                        forearm_direction_B(subject.side, flexion_->x(0) - h))) /
+                              (2.0 * h);
+    fix.cov_wrist_W = fix.cov_elbow_W + flexion_->P(0, 0) * J * J.transpose();
+  }
   before_last_ = last_;
   last_ = fix;
   return fix;
+}
+
+DeterministicSolver::Flexion DeterministicSolver::predicted_flexion(double t) const {
+  // Constant rate with white angular acceleration (density q): F = [1 dt; 0 1],
+  // Q = q [dt^3/3 dt^2/2; dt^2/2 dt].
+  Flexion f = *flexion_;
+  const double dt = std::max(0.0, t - f.t), q = options_.flexion_accel_density;
+  Eigen::Matrix2d F;
+  F << 1.0, dt, 0.0, 1.0;
+  Eigen::Matrix2d Q;
+  Q << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
+  f.x = F * f.x;
+  f.P = F * f.P * F.transpose() + q * Q;
+  f.t = t;
+  return f;
 }
 
 std::optional<Eigen::Vector3d> DeterministicSolver::wrist_between_frames(const Subject& subject,
@@ -126,7 +177,11 @@ std::optional<Eigen::Vector3d> DeterministicSolver::wrist_between_frames(const S
   if (!last_) return std::nullopt;
   // The hinge angle extrapolated at the rate of the last two frames (at most one frame ahead).
   double alpha = last_->alpha_rad;
-  if (before_last_ && last_->t > before_last_->t && t > last_->t) {
+  if (flexion_ && options_.flexion_accel_density > 0.0 && t > last_->t) {
+    // The filter's rate (at most one frame ahead, as below).
+    const double ahead = before_last_ && last_->t > before_last_->t ? last_->t - before_last_->t : 0.04;
+    alpha = flexion_->x(0) + flexion_->x(1) * std::min(t - flexion_->t, ahead);
+  } else if (before_last_ && last_->t > before_last_->t && t > last_->t) {
     const double rate = (last_->alpha_rad - before_last_->alpha_rad) / (last_->t - before_last_->t);
     alpha += rate * std::min(t - last_->t, last_->t - before_last_->t);
   }

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 namespace armtrack::est {
 namespace {
@@ -84,6 +86,42 @@ TEST(Tracker, recovers_noise_free_sessions_to_millimetres_with_every_method) {
   EXPECT_GT(det.rows, 1000);
   EXPECT_LT(det.elbow_max, 1e-3);
   EXPECT_LT(det.wrist_max, 0.005);
+}
+
+// Issue #16 item 4: the deterministic method's wrist has one degree of freedom about the elbow (the
+// hinge), filtered across frames: a noisy frame near the tangent or a wrong root no longer throws the
+// wrist, nor its extrapolation between frames. Seed 9 had p99 13.5 cm with each frame's root as it was.
+TEST(Tracker, deterministic_wrist_follows_the_hinge_across_frames) {
+  io::SimOptions o;
+  o.pattern = io::SimPattern::kFlexion;
+  o.imu_segment = ImuSegment::kUpperArm;
+  o.duration_s = 30.0;
+  o.seed = 9;
+  const auto sim = io::simulate(o);
+  const auto filtered = fuse(sim, Method::kDeterministic).estimates;
+  TrackerOptions raw_options;
+  raw_options.method = Method::kDeterministic;
+  raw_options.deterministic.flexion_accel_density = 0.0;
+  const auto& s = sim.session;
+  const auto raw = fuse_session(s.imu, s.detections, s.camera, s.subject, raw_options, false).estimates;
+  const auto p99 = [&](const std::vector<ArmEstimate>& estimates) {
+    std::vector<double> err;
+    std::size_t j = 0;
+    for (const auto& e : estimates) {
+      while (j + 1 < s.truth.size() && s.truth[j + 1].t <= e.t + 1e-9) ++j;
+      if (e.t >= 1.0) err.push_back((e.p_wrist_W - s.truth[j].p_wrist_W).norm());
+    }
+    std::sort(err.begin(), err.end());
+    return err.empty() ? 1e9 : err[err.size() * 99 / 100];
+  };
+  const double rmse_f = wrist_rmse_after(filtered, s.truth, 1.0),
+               rmse_r = wrist_rmse_after(raw, s.truth, 1.0);
+  std::printf(
+      "deterministic flexion seed 9: wrist rmse %.2f cm p99 %.2f cm (each frame's root: %.2f, %.2f)\n",
+      rmse_f * 100, p99(filtered) * 100, rmse_r * 100, p99(raw) * 100);
+  EXPECT_LT(rmse_f, 0.04);
+  EXPECT_LT(p99(filtered), 0.08);
+  EXPECT_LT(p99(filtered), p99(raw));
 }
 
 TEST(Tracker, bridges_occlusion_gaps_and_flags_them) {

@@ -33,6 +33,12 @@ struct DeterministicOptions {
   double orientation_sigma_rad =
       0.02;                     ///< std of the upper-arm sensor's orientation error (covariances), rad
   double pixel_sigma_px = 4.0;  ///< std of the band's pixel (covariances), px
+  /// The hinge argument over time: the wrist has one degree of freedom about the elbow, the flexion
+  /// alpha, filtered across frames at constant rate with this white angular-acceleration density,
+  /// rad^2/s^3 (0: off, each frame's root as it is). The roots are chosen by their alpha's distance
+  /// from the prediction, and each frame's alpha is weighted by its depth's uncertainty.
+  double flexion_accel_density = 200.0;
+  double min_flexion_sigma_rad = 0.01;  ///< floor of a frame's alpha std, rad
 };
 
 /// One solved frame.
@@ -71,7 +77,16 @@ class DeterministicSolver {
   double root_cost(const Subject& subject, const Eigen::Quaterniond& q_W_B, const Eigen::Vector3d& p_elbow_W,
                    const Eigen::Vector3d& p_wrist_W, double t) const;
 
+  /// The flexion filter at the last fix: alpha, its rate, their covariance.
+  struct Flexion {
+    double t = 0.0;
+    Eigen::Vector2d x = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d P = Eigen::Matrix2d::Identity();
+  };
+  Flexion predicted_flexion(double t) const;
+
   DeterministicOptions options_;
+  std::optional<Flexion> flexion_;
   std::optional<DeterministicFix> last_;
   std::optional<DeterministicFix> before_last_;
 };
