@@ -179,9 +179,6 @@ std::optional<armtrack_msg_ArmState> PatientFusion::on_imu(const armtrack_msg_Im
 }
 
 bool PatientFusion::note_non_finite(const armtrack_msg_ArmState& s, const char* track) {
-  const auto finite = [](const armtrack_msg_Vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-  };
   if (finite(s.p_wrist_W) && finite(s.p_elbow_W) && finite(s.p_shoulder_W) &&
       std::isfinite(s.elbow_flexion_deg) && std::isfinite(s.shoulder_elevation_deg))
     return false;

@@ -1,3 +1,4 @@
+#include <armtrack/live/convert.hpp>
 #include <armtrack/live/input_gate.hpp>
 
 #include <chrono>
@@ -7,12 +8,6 @@
 namespace armtrack::live {
 
 namespace {
-bool finite(const armtrack_msg_Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-bool within(const armtrack_msg_Vec3& v, double limit) {
-  return std::abs(v.x) <= limit && std::abs(v.y) <= limit && std::abs(v.z) <= limit;
-}
 // Beyond any sensor armtrack reads (Xsens MTi: +-160 m/s^2, +-35 rad/s), with a wide margin.
 constexpr double kMaxSpecificForce = 2000.0;  // m/s^2
 constexpr double kMaxRate = 200.0;            // rad/s

@@ -80,17 +80,11 @@ armtrack_msg_SessionInfo closed(const armtrack_msg_SessionInfo& open, int64_t t_
 }
 
 namespace {
-bool finite3(const armtrack_msg_Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
 template <size_t N>
 bool finite_all(const double (&a)[N]) {
   for (double x : a)
     if (!std::isfinite(x)) return false;
   return true;
-}
-bool within3(const armtrack_msg_Vec3& v, double limit) {
-  return std::abs(v.x) <= limit && std::abs(v.y) <= limit && std::abs(v.z) <= limit;
 }
 // A room-sized setup: points within 100 m of the world origin, intrinsics within 10^6 px (finite
 // values beyond these overflow the projection and the filter's arithmetic).
@@ -108,9 +102,9 @@ std::string subject_problem(const armtrack_msg_SubjectModel& m) {
     return "upper arm length " + number(m.upper_arm_length_m) + " m is not in (0, 2) m";
   if (!(m.forearm_length_m > 0 && m.forearm_length_m < 2))
     return "forearm length " + number(m.forearm_length_m) + " m is not in (0, 2) m";
-  if (!finite3(m.p_shoulder_W) || !within3(m.p_shoulder_W, kMaxDistance))
+  if (!finite(m.p_shoulder_W) || !within(m.p_shoulder_W, kMaxDistance))
     return "the shoulder position is not a finite point within 100 m of the world origin";
-  if (!finite3(m.forward_W) || std::hypot(m.forward_W.x, m.forward_W.y) < 1e-3)
+  if (!finite(m.forward_W) || std::hypot(m.forward_W.x, m.forward_W.y) < 1e-3)
     return "the facing direction is not a finite vector with a horizontal part";
   return "";
 }

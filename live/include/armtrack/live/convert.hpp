@@ -5,6 +5,7 @@
 #include <armtrack/dds/types.hpp>
 #include <armtrack/estimator/types.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string_view>
@@ -17,6 +18,15 @@ struct TimeBase {
   double seconds(int64_t t_ns) const { return static_cast<double>(t_ns - t0_ns) * 1e-9; }
   int64_t ns(double t_s) const;
 };
+
+/// Every component finite.
+inline bool finite(const armtrack_msg_Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+/// Every component within +-limit (false for NaN).
+inline bool within(const armtrack_msg_Vec3& v, double limit) {
+  return std::abs(v.x) <= limit && std::abs(v.y) <= limit && std::abs(v.z) <= limit;
+}
 
 /// Copies `text` into a bounded IDL string (truncating, always NUL-terminated).
 template <size_t N>
