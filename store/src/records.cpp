@@ -1,6 +1,7 @@
 #include <armtrack/store/records.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace armtrack::store {
 namespace {
@@ -8,7 +9,30 @@ namespace {
 Eigen::Vector3d v3(const Vec3& v) { return {v[0], v[1], v[2]}; }
 Vec3 a3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+double stored_precision(double x) {
+  return std::isfinite(x) && std::fabs(x) <= std::numeric_limits<float>::max()
+             ? static_cast<double>(static_cast<float>(x))
+             : x;
+}
+template <std::size_t N>
+void stored_precision(std::array<double, N>& v) {
+  for (double& x : v) x = stored_precision(x);
+}
+
 }  // namespace
+
+ArmStateRecord stored_precision(ArmStateRecord r) {
+  stored_precision(r.p_wrist_W);
+  stored_precision(r.p_elbow_W);
+  stored_precision(r.p_shoulder_W);
+  stored_precision(r.v_wrist_W);
+  stored_precision(r.cov_wrist_W);
+  stored_precision(r.cov_elbow_W);
+  for (double* x : {&r.elbow_flexion_deg, &r.shoulder_elevation_deg, &r.shoulder_plane_deg,
+                    &r.shoulder_rotation_deg, &r.constraint_residual_m})
+    *x = stored_precision(*x);
+  return r;
+}
 
 est::ArmEstimate to_estimate(const ArmStateRecord& r) {
   est::ArmEstimate e;

@@ -40,7 +40,8 @@ void insert(Statement& s, SessionKey key, const DetectionRecord& r) {
   s.run();
 }
 
-void insert(Statement& s, std::int64_t track, const ArmStateRecord& r) {
+void insert(Statement& s, std::int64_t track, const ArmStateRecord& record) {
+  const ArmStateRecord r = stored_precision(record);
   s.bind(1, track).bind(2, i(r.sequence_number)).bind(3, r.t_meas_ns).bind(4, r.t_recv_ns);
   s.bind(5, r.t_input_source_ns);
   int c = bind_all(s, 6, r.p_wrist_W);

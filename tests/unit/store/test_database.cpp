@@ -5,7 +5,9 @@
 
 #include <sqlite3.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 
 #include "fixtures.hpp"
 
@@ -61,6 +63,27 @@ TEST(StoreDatabase, default_path_follows_xdg_data_home) {
     ::unsetenv("XDG_DATA_HOME");
 }
 
+TEST(StoreDatabase, keeps_estimates_at_float32_precision_and_nothing_else_changes) {
+  ArmStateRecord r = arm_state(3);
+  r.p_wrist_W = {0.1, 1e39, std::numeric_limits<double>::infinity()};
+  r.cov_wrist_W[4] = 1.0 / 3.0;
+  const ArmStateRecord s = stored_precision(r);
+  EXPECT_EQ(s.p_wrist_W[0], static_cast<double>(0.1f));
+  EXPECT_NE(s.p_wrist_W[0], 0.1);
+  EXPECT_NEAR(s.p_wrist_W[0], 0.1, 1e-8);  // 10 nm at most, far below any estimate's error
+  EXPECT_EQ(s.p_wrist_W[1], 1e39);         // beyond float32: kept as it is
+  EXPECT_TRUE(std::isinf(s.p_wrist_W[2]));
+  EXPECT_NEAR(s.cov_wrist_W[4], 1.0 / 3.0, 1e-7);
+  EXPECT_EQ(s.t_meas_ns, r.t_meas_ns);
+  EXPECT_EQ(s.t_recv_ns, r.t_recv_ns);
+  EXPECT_EQ(s.sequence_number, r.sequence_number);
+  EXPECT_EQ(s.flags, r.flags);
+  const ArmStateRecord again = stored_precision(s);  // idempotent: a copy of a copy is the copy
+  EXPECT_EQ(again.p_wrist_W, s.p_wrist_W);
+  EXPECT_EQ(again.cov_wrist_W, s.cov_wrist_W);
+  EXPECT_EQ(again.elbow_flexion_deg, s.elbow_flexion_deg);
+}
+
 TEST(StoreDatabase, reads_back_every_field_recorded) {
   TempDir dir;
   const auto file = dir.path / "s.db";
@@ -92,9 +115,11 @@ TEST(StoreDatabase, reads_back_every_field_recorded) {
   ASSERT_TRUE(track);
   const auto arm = db.arm_states(track->id);
   ASSERT_EQ(arm.size(), 400u);
-  EXPECT_EQ(arm[77].p_wrist_W, arm_state(77).p_wrist_W);
-  EXPECT_DOUBLE_EQ(arm[77].elbow_flexion_deg, arm_state(77).elbow_flexion_deg);
-  EXPECT_EQ(arm[77].cov_elbow_W, arm_state(77).cov_elbow_W);
+  const auto stored = stored_precision(arm_state(77));  // estimates are kept at float32 precision
+  EXPECT_EQ(arm[77].p_wrist_W, stored.p_wrist_W);
+  EXPECT_EQ(arm[77].elbow_flexion_deg, stored.elbow_flexion_deg);
+  EXPECT_NE(arm[77].elbow_flexion_deg, arm_state(77).elbow_flexion_deg);  // (it was not float32 before)
+  EXPECT_EQ(arm[77].cov_elbow_W, stored.cov_elbow_W);
   const auto stats = db.topic_stats(s.key);
   EXPECT_NEAR(stats[0].rate_hz, 100.0, 1e-6);
   EXPECT_NEAR(stats[1].rate_hz, 25.0, 1e-6);
@@ -123,7 +148,7 @@ TEST(StoreDatabase, migrates_a_schema_1_file_and_keeps_its_states) {
     const auto key = old.list_sessions().at(0).key;
     const auto arm = old.arm_states(old.track(key, "live")->id);
     ASSERT_EQ(arm.size(), 100u);
-    EXPECT_EQ(arm[5].p_wrist_W, arm_state(5).p_wrist_W);
+    EXPECT_EQ(arm[5].p_wrist_W, stored_precision(arm_state(5)).p_wrist_W);
     EXPECT_EQ(arm[5].cov_elbow_W, (std::array<double, 9>{}));
   }
   Database db(file);
@@ -137,11 +162,11 @@ TEST(StoreDatabase, migrates_a_schema_1_file_and_keeps_its_states) {
   db.add_track(key, "smoothed", "ekf-lm+smooth", "", rows);
   const auto live = db.arm_states(db.track(key, "live")->id);
   ASSERT_EQ(live.size(), 100u);
-  EXPECT_EQ(live[99].p_elbow_W, arm_state(99).p_elbow_W);
+  EXPECT_EQ(live[99].p_elbow_W, stored_precision(arm_state(99)).p_elbow_W);
   EXPECT_EQ(live[99].cov_elbow_W, (std::array<double, 9>{}));
   const auto smoothed = db.arm_states(db.track(key, "smoothed")->id);
   ASSERT_EQ(smoothed.size(), 1u);
-  EXPECT_EQ(smoothed[0].cov_elbow_W, arm_state(7).cov_elbow_W);
+  EXPECT_EQ(smoothed[0].cov_elbow_W, stored_precision(arm_state(7)).cov_elbow_W);
 }
 
 TEST(StoreDatabase, refuses_a_text_file_and_leaves_it_unchanged) {

@@ -252,7 +252,7 @@ TEST(Replication, stores_of_schema_1_2_and_3_open_and_are_migrated_with_their_se
     EXPECT_EQ(db.imu(key).size(), 20u);
     const auto arm = db.arm_states(db.track(key, "live")->id);
     ASSERT_EQ(arm.size(), 20u);
-    EXPECT_EQ(arm[3].p_wrist_W, testing::arm_state(3).p_wrist_W);
+    EXPECT_EQ(arm[3].p_wrist_W, stored_precision(testing::arm_state(3)).p_wrist_W);
     EXPECT_EQ(
         sqlite3_exec(db.handle(), "UPDATE sessions SET status = 'incomplete'", nullptr, nullptr, nullptr),
         SQLITE_OK)

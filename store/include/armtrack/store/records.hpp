@@ -107,6 +107,15 @@ struct ArmStateRecord {
   std::array<double, 9> cov_elbow_W{};  ///< m^2, row-major (schema 2; 0 in sessions recorded before)
 };
 
+/// `r` as the store keeps it: every estimated value at float32 precision (24 significant bits: 60 nm
+/// at 1 m, 6e-6 degree at 100 degrees), as C3D and OpenSim's files hold marker data; times, counters
+/// and flags exactly. Below that precision an estimate's bits are the solver's rounding noise, which
+/// neither the link's XOR deltas nor zstd can shrink: they were half of what the link carried (an
+/// ArmState row compressed to 190 bytes at full precision, 100 at float32, measured on a 1-hour
+/// session). Measurements (IMU samples, detections) are stored as they came. A value beyond float32's
+/// range, or not finite, is kept as it is. Idempotent.
+ArmStateRecord stored_precision(ArmStateRecord r);
+
 /// NodeHealth + receipt time (stored with the patient's open session, if any).
 struct HealthRecord {
   std::string node;
