@@ -4,7 +4,7 @@
 // loaded 2-core machine, one home costs about 5 % of a core (recorder 1.8 %, fusion 1.7 %, feed 1.2 %,
 // the link a little more once connected), so 20 of them fit beside the hospital, and what the hospital
 // receives is exactly what a home sends (live ArmState at 25 Hz, NodeHealth, SessionInfo, the recorded
-// rows trickled every 0.25 s). The homes of one namespace share its NAT, as homes behind a carrier's
+// rows trickled every second). The homes of one namespace share its NAT, as homes behind a carrier's
 // NAT do; each keeps its own uplink's rate (the namespace's emulated uplink carries homes x --uplink),
 // its own local bus (a DDS domain of its own on the namespace's loopback) and its own store.
 #include "fleet.hpp"

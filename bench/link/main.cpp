@@ -44,7 +44,7 @@ struct BenchOptions {
   double session = 150.0;      // s of each live session
   double outage = 60.0;        // s home 1's uplink is cut
   double backfill_min = 30.0;  // minutes of the session sent by backfill
-  double trickle = 0.25;       // s: armtrack home --trickle
+  double trickle = 1.0;        // s: armtrack home --trickle
   double delay_ms = 40.0, jitter_ms = 10.0, loss = 0.02, uplink_kbit = 2000.0;
   bench_link::FleetOptions fleet{0};  // --homes N: the fleet part instead of the parts above
   std::string keep;                   // folder kept with the stores and logs ("": a temporary one, removed)

@@ -23,7 +23,7 @@ struct HomeOptions {
   std::string logs;                    // the processes' logs
   double live_rate = 25.0;             // Hz of the live ArmState
   double watchdog = 8.0;               // s: the link's watchdog
-  double trickle = 0.25;               // s: a running session's new rows go out this often
+  double trickle = 1.0;                // s: a running session's new rows go out this often
   std::string simulate;                // simulated sessions of this pattern ("" = real sensors)
   std::int64_t sessions = 1;           // simulated sessions (0 = until Ctrl-C)
   double session_duration = 180.0;     // s per simulated session

@@ -25,11 +25,11 @@
 namespace armtrack::link {
 
 struct ForwarderOptions {
-  std::size_t batch_bytes = 8 * 1024;  ///< encoded rows per batch at most, before zstd (~20 ms of 2 Mbit/s)
-  std::size_t batch_rows = 4000;       ///< rows per batch at most
-  int zstd_level = 3;                  ///< 1 (fast) .. 19 (small)
-  std::chrono::milliseconds scan_period{1000};    ///< the store is scanned for sessions and totals this often
-  std::chrono::milliseconds trickle_period{250};  ///< a running session's new rows go out this often
+  std::size_t batch_bytes = 16 * 1024;  ///< encoded rows per batch at most, before zstd (~30 ms of 2 Mbit/s)
+  std::size_t batch_rows = 4000;        ///< rows per batch at most
+  int zstd_level = 3;                   ///< 1 (fast) .. 19 (small)
+  std::chrono::milliseconds scan_period{1000};  ///< the store is scanned for sessions and totals this often
+  std::chrono::milliseconds trickle_period{1000};    ///< a running session's new rows go out this often
   std::chrono::milliseconds manifest_period{3000};   ///< an unfinished session's manifest is repeated
   std::chrono::milliseconds retransmit_after{4000};  ///< no receipt of a batch by then: back to the marks
   FlowOptions flow;                                  ///< the window in front of the live stream
