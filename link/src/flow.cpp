@@ -21,7 +21,9 @@ void FlowWindow::on_received(std::size_t bytes, std::chrono::nanoseconds rtt, Cl
   else
     minutes_.back().min = std::min(minutes_.back().min, rtt);
   while (!minutes_.empty() && now - minutes_.front().start > o_.base_history) minutes_.pop_front();
-  queueing_ = rtt - base_rtt();
+  current_.push_back(rtt);
+  while (current_.size() > std::max<std::size_t>(o_.current_filter, 1)) current_.pop_front();
+  queueing_ = *std::min_element(current_.begin(), current_.end()) - base_rtt();
   // RFC 6817 section 2.4.2: cwnd += GAIN * off_target * bytes_newly_acked * MSS / cwnd.
   const double target = std::chrono::duration<double>(o_.target).count();
   const double off_target = (target - std::chrono::duration<double>(queueing_).count()) / target;
@@ -34,6 +36,7 @@ void FlowWindow::on_received(std::size_t bytes, std::chrono::nanoseconds rtt, Cl
 
 void FlowWindow::reset() {
   in_flight_ = 0;
+  current_.clear();
   window_ = o_.initial_bytes;
 }
 

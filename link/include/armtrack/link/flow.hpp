@@ -21,6 +21,10 @@ struct FlowOptions {
   double gain = 1.0;                        ///< LEDBAT's GAIN: window growth per round trip
   std::size_t segment_bytes = 8 * 1024;     ///< LEDBAT's MSS: a typical batch
   std::chrono::seconds base_history{60};    ///< the smallest round trip is that of the last minute
+  /// Queueing is the smallest of the last this many round trips over the base (RFC 6817's
+  /// CURRENT_FILTER): one batch held up by a TCP retransmission (a lost segment costs a round trip)
+  /// is no queue, and must not shrink the window; a queue delays every batch.
+  std::size_t current_filter = 4;
 };
 
 class FlowWindow {
@@ -41,7 +45,7 @@ class FlowWindow {
   std::size_t in_flight() const { return in_flight_; }
   /// The smallest round trip of the last base_history; 0 before the first.
   std::chrono::nanoseconds base_rtt() const;
-  /// The last round trip's queueing delay over base_rtt().
+  /// The queueing delay over base_rtt(): that of the fastest of the last `current_filter` round trips.
   std::chrono::nanoseconds queueing() const { return queueing_; }
 
  private:
@@ -52,7 +56,8 @@ class FlowWindow {
   FlowOptions o_;
   std::size_t window_;
   std::size_t in_flight_ = 0;
-  std::deque<Minute> minutes_;  // rolling minima, one per tenth of base_history
+  std::deque<Minute> minutes_;                    // rolling minima, one per tenth of base_history
+  std::deque<std::chrono::nanoseconds> current_;  // the last current_filter round trips
   std::chrono::nanoseconds queueing_{0};
 };
 
