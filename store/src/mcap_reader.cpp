@@ -68,19 +68,36 @@ class Cursor {
   const char* where_;
 };
 
+// A chunk's records are held in memory whole; writers make chunks of about 1-4 MiB (ours, the MCAP
+// library's default). A declared size is checked before anything is allocated for it (the fuzzer's
+// chunk declaring 52 TB).
+constexpr std::uint64_t kMaxChunkBytes = 256u << 20;
+
 std::string decompress(const std::string& compression, std::string_view body, std::uint64_t size,
                        Cursor& at) {
-  std::string out(static_cast<std::size_t>(size), '\0');
   if (compression.empty()) {
     if (body.size() != size)
       at.fail(std::to_string(size) + " uncompressed bytes", std::to_string(body.size()));
-    out.assign(body);
-  } else if (compression == "zstd") {
+    return std::string(body);
+  }
+  const bool zstd = compression == "zstd";
+  if (!zstd && compression != "lz4") at.fail("compression zstd, lz4 or none", "'" + compression + "'");
+  if (size > kMaxChunkBytes)
+    at.fail("a chunk of at most " + std::to_string(kMaxChunkBytes >> 20) + " MiB uncompressed",
+            "one of " + std::to_string(size) + " bytes");
+  if (zstd) {
+    const unsigned long long framed = ZSTD_getFrameContentSize(body.data(), body.size());
+    if (framed != ZSTD_CONTENTSIZE_UNKNOWN && framed != size)
+      at.fail("a zstd frame of " + std::to_string(size) + " bytes",
+              framed == ZSTD_CONTENTSIZE_ERROR ? "no zstd frame" : "one of " + std::to_string(framed));
+  }
+  std::string out(static_cast<std::size_t>(size), '\0');
+  if (zstd) {
     const std::size_t n = ZSTD_decompress(out.data(), out.size(), body.data(), body.size());
     if (ZSTD_isError(n) || n != size)
       at.fail("a zstd frame of " + std::to_string(size) + " bytes",
               ZSTD_isError(n) ? ZSTD_getErrorName(n) : std::to_string(n));
-  } else if (compression == "lz4") {
+  } else {
     LZ4F_dctx* ctx = nullptr;
     LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION);
     std::size_t dst = out.size(), src = body.size();
@@ -89,8 +106,6 @@ std::string decompress(const std::string& compression, std::string_view body, st
     if (LZ4F_isError(rc) || dst != size)
       at.fail("an lz4 frame of " + std::to_string(size) + " bytes",
               LZ4F_isError(rc) ? LZ4F_getErrorName(rc) : std::to_string(dst));
-  } else {
-    at.fail("compression zstd, lz4 or none", "'" + compression + "'");
   }
   return out;
 }

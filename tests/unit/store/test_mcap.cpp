@@ -168,6 +168,14 @@ TEST_F(StoreMcap, damaged_files_are_refused_with_what_and_where) {
   const auto m = message(write("flip.mcap", flipped));
   EXPECT_NE(m.find("byte "), std::string::npos) << m;
   EXPECT_NE(m.find("expected"), std::string::npos) << m;
+  // A chunk declaring 32 TiB of records (found by the fuzzer: it was allocated before any check) is
+  // refused before anything is allocated, and says where.
+  std::string huge = bytes;
+  const std::uint64_t declared = std::uint64_t{1} << 45;
+  std::memcpy(huge.data() + chunk + 9 + 16, &declared, 8);  // opcode, length, start and end times
+  const auto h = message(write("huge.mcap", huge));
+  EXPECT_NE(h.find("at most 256 MiB uncompressed"), std::string::npos) << h;
+  EXPECT_NE(h.find("byte "), std::string::npos) << h;
 }
 
 }  // namespace
