@@ -11,6 +11,12 @@
 // slope is then fitted after the first third). The recorder's RSS holds SQLite's page cache, which
 // grows to its bound (--cache-mib, 8 MiB for one patient as at home) with the store: its slope once
 // the store is larger is printed beside.
+// A stall watch (a real-time thread that asks to wake every millisecond) notes every moment the whole
+// machine stopped for 30 ms or more (with a 10 ms sample period, a stop of 40 ms misses the 50 ms deadline);
+// deadline misses right after one are told apart from the others (on the shared 2-core VM the guest stops for
+// ~100 ms at a time while it is loaded).
+#include <pthread.h>
+#include <sched.h>
 #include <sqlite3.h>
 #include <unistd.h>
 #include <armtrack/dds/clock.hpp>
@@ -21,6 +27,7 @@
 #include <armtrack/qos/topics.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -110,6 +117,57 @@ struct Latencies {
   std::uint64_t states = 0;
 };
 
+// A thread that sleeps 1 ms at a time at real-time priority (when allowed) and keeps each wake-up
+// that came 30 ms or more late: only the machine itself stopping (a VM whose virtual CPUs the host
+// does not run) delays a real-time thread that long; a deadline of 50 ms is missed by a stop of 40.
+class StallWatch {
+ public:
+  struct Stall {
+    std::int64_t end_ns;
+    double ms;
+  };
+  StallWatch() : thread_([this] { run(); }) {
+    sched_param p{};
+    p.sched_priority = 20;
+    realtime_ = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &p) == 0;
+  }
+  ~StallWatch() {
+    stop_ = true;
+    thread_.join();
+  }
+  StallWatch(const StallWatch&) = delete;
+  StallWatch& operator=(const StallWatch&) = delete;
+  bool realtime() const { return realtime_; }
+  /// Stalls that ended at or after `since_ns`.
+  std::vector<Stall> since(std::int64_t since_ns) const {
+    const std::lock_guard lock(mutex_);
+    std::vector<Stall> out;
+    for (const auto& st : stalls_)
+      if (st.end_ns >= since_ns) out.push_back(st);
+    return out;
+  }
+  std::vector<Stall> all() const { return since(0); }
+
+ private:
+  void run() {
+    std::int64_t last = dds::now_ns();
+    while (!stop_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      const std::int64_t now = dds::now_ns();
+      if (now - last >= 30'000'000) {
+        const std::lock_guard lock(mutex_);
+        stalls_.push_back({now, static_cast<double>(now - last) * 1e-6});
+      }
+      last = now;
+    }
+  }
+  mutable std::mutex mutex_;
+  std::vector<Stall> stalls_;
+  std::atomic<bool> stop_{false};
+  bool realtime_ = false;
+  std::thread thread_;
+};
+
 struct Node {
   std::unique_ptr<live::Child> child;
   double cpu_last = 0;
@@ -193,16 +251,37 @@ int main(int argc, char** argv) {
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   std::vector<std::pair<double, double>> blocks;  // p50, p99 per block
   std::vector<double> db_rows, db_bytes;
-  std::uint64_t dl_first = 0;
+  std::uint64_t dl_first = 0, dl_seen = 0, dl_in_stall = 0;
+  struct Miss {
+    double t_s;
+    int count;
+    bool in_stall;
+  };
+  std::vector<Miss> miss_log;
+  std::int64_t last_poll_ns = dds::now_ns();
   bool armed = false;
+  const StallWatch stalls;
   std::printf("%7s", "min");
   for (const auto& [name, n] : nodes) std::printf(" %10s RSS MiB CPU%%", name.c_str());
-  std::printf(" %9s %10s %8s\n", "store MiB", "rows", "deadline");
+  std::printf(" %9s %10s %8s %8s\n", "store MiB", "rows", "deadline", "stalls");
   double next_line = o.interval, next_block = o.block;
   while (elapsed() < o.duration && !live::stop_requested()) {
     std::this_thread::sleep_for(200ms);
     const double t = elapsed();
     if (!armed && lat.states > 0) armed = true, dl_first = reader.requested_deadline_missed().total_count;
+    if (armed) {
+      // A miss is counted when its deadline expires, after the gap: one seen now that follows a stall
+      // ended since the poll before (or just before it) is the stall's.
+      const std::int64_t now_ns = dds::now_ns();
+      const std::uint64_t dl = reader.requested_deadline_missed().total_count - dl_first;
+      if (dl > dl_seen) {
+        const bool in_stall = !stalls.since(last_poll_ns - 300'000'000).empty();
+        if (in_stall) dl_in_stall += dl - dl_seen;
+        miss_log.push_back({t, static_cast<int>(dl - dl_seen), in_stall});
+      }
+      dl_seen = dl;
+      last_poll_ns = now_ns;
+    }
     if (t >= next_line) {
       std::printf("%7.1f", t / 60);
       for (auto& [name, n] : nodes) {
@@ -216,8 +295,8 @@ int main(int argc, char** argv) {
       const double mib = file_mib(db) + file_mib(db.string() + "-wal");
       db_rows.push_back(static_cast<double>(rows)), db_bytes.push_back(mib * 1024 * 1024);
       const std::uint64_t dl = armed ? reader.requested_deadline_missed().total_count - dl_first : 0;
-      std::printf(" %9.1f %10llu %8llu\n", mib, static_cast<unsigned long long>(rows),
-                  static_cast<unsigned long long>(dl));
+      std::printf(" %9.1f %10llu %8llu %8zu\n", mib, static_cast<unsigned long long>(rows),
+                  static_cast<unsigned long long>(dl), stalls.all().size());
       std::fflush(stdout);
       next_line += o.interval;
     }
@@ -282,6 +361,21 @@ int main(int argc, char** argv) {
   ok = ok && ratio <= 1.5;
   std::printf("deadline misses on the arm state: %llu (target 0)%s\n",
               static_cast<unsigned long long>(deadline), deadline == 0 ? "" : "  MISSED");
+  {
+    const auto all = stalls.all();
+    double longest = 0;
+    for (const auto& st : all) longest = std::max(longest, st.ms);
+    std::printf(
+        "  machine stalls of 30 ms or more (a %s thread waking every 1 ms): %zu, longest %.0f ms; "
+        "deadline misses right after one: %llu, others: %llu\n",
+        stalls.realtime() ? "real-time" : "normal-priority (real-time refused)", all.size(), longest,
+        static_cast<unsigned long long>(std::min(dl_in_stall, deadline)),
+        static_cast<unsigned long long>(deadline - std::min(dl_in_stall, deadline)));
+    std::printf("  when (s into the run; * right after a stall):");
+    for (std::size_t i = 0; i < miss_log.size() && i < 40; ++i)
+      std::printf(" %.0fs x%d%s", miss_log[i].t_s, miss_log[i].count, miss_log[i].in_stall ? "*" : "");
+    std::printf("%s\n", miss_log.size() > 40 ? " ..." : "");
+  }
   ok = ok && deadline == 0;
   const auto [bytes_per_row, r2] = fit(db_rows, db_bytes);
   std::printf(
