@@ -40,32 +40,55 @@ void WindowSystem::hold(const std::array<bool, kNodeDim>& node_mask,
 
 namespace {
 
-// The inverse of the lower Cholesky factor of a 9 x 9 matrix, by hand (window_system.hpp: why); false
-// when A is not positive definite.
-bool inverse_cholesky(const NodeMat& A, NodeMat& Linv) {
+// Every product below is written out on the blocks' column-major storage, with the factor kept
+// transposed (U_j = L_j^-T, upper triangular, and M_j^T) so that each coefficient is a dot product of two
+// contiguous columns: the triangles' zeros are skipped (half the multiplications of L^-1 products) and
+// only the lower triangle of the symmetric D_j - M_j M_j^T is formed (all the Cholesky factor reads).
+// Eigen's fixed-size 9 x 9 products are not inlined and not vectorised at this odd size: the hand loops
+// measured about twice as fast. Results agree with the plain products to rounding.
+constexpr int kN = kNodeDim;
+constexpr int kG = kGlobalDim;
+
+inline double dot(const double* a, const double* b, int n) {
+  double s = 0.0;
+  for (int k = 0; k < n; ++k) s += a[k] * b[k];
+  return s;
+}
+
+// U = L^-T for the lower Cholesky factor L of a 9 x 9 matrix (only its lower triangle is read), by hand
+// (window_system.hpp: why); false when A is not positive definite.
+bool inverse_cholesky(const NodeMat& A, NodeMat& U) {
   // Column by column, with each pivot's reciprocal computed once (a division costs 20 multiplications).
-  NodeMat L = NodeMat::Zero();
+  // Lt = L^T: column c of Lt is row c of L, contiguous.
+  NodeMat Lt;
+  double* lt = Lt.data();
+  const double* a = A.data();
   NodeVec inv_diag;
-  for (int c = 0; c < kNodeDim; ++c) {
-    double d = A(c, c);
-    for (int k = 0; k < c; ++k) d -= L(c, k) * L(c, k);
+  for (int c = 0; c < kN; ++c) {
+    const double* lc = lt + kN * c;
+    double d = a[c + kN * c];
+    for (int k = 0; k < c; ++k) d -= lc[k] * lc[k];
     if (!(d > 0.0)) return false;  // also NaN
     const double l = std::sqrt(d);
     inv_diag(c) = 1.0 / l;
-    L(c, c) = l;
-    for (int r = c + 1; r < kNodeDim; ++r) {
-      double s = A(r, c);
-      for (int k = 0; k < c; ++k) s -= L(r, k) * L(c, k);
-      L(r, c) = s * inv_diag(c);
+    lt[c + kN * c] = l;
+    for (int r = c + 1; r < kN; ++r) {
+      const double* lr = lt + kN * r;
+      double s = a[r + kN * c];
+      for (int k = 0; k < c; ++k) s -= lr[k] * lc[k];
+      lt[c + kN * r] = s * inv_diag(c);
     }
   }
-  Linv.setZero();
-  for (int c = 0; c < kNodeDim; ++c) {
-    Linv(c, c) = inv_diag(c);
-    for (int r = c + 1; r < kNodeDim; ++r) {
+  // L^-1 (r, c) = -sum_{c <= k < r} L(r, k) L^-1(k, c) / L(r, r), stored as U(c, r).
+  U.setZero();
+  double* u = U.data();
+  for (int c = 0; c < kN; ++c) {
+    u[c + kN * c] = inv_diag(c);
+    for (int r = c + 1; r < kN; ++r) {
+      const double* lr = lt + kN * r;
       double s = 0.0;
-      for (int k = c; k < r; ++k) s -= L(r, k) * Linv(k, c);
-      Linv(r, c) = s * inv_diag(r);
+      for (int k = c; k < r; ++k) s -= lr[k] * u[c + kN * k];
+      u[c + kN * r] = s * inv_diag(r);
     }
   }
   return true;
@@ -75,42 +98,84 @@ bool inverse_cholesky(const NodeMat& A, NodeMat& Linv) {
 
 bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG) {
   const std::size_t n = D_.size();
-  Linv_.resize(n);
-  M_.resize(n);
+  U_.resize(n);
+  Mt_.resize(n);
   ZB_.resize(n);
   zr_.resize(n);
+  NodeMat Dj;
+  NodeVec rhs;
+  BorderMat rhsB;
   for (std::size_t j = 0; j < n; ++j) {
-    NodeMat Dj = D_[j];
+    Dj = D_[j];
     Dj.diagonal() *= 1.0 + lambda;  // Marquardt: damping scaled by the curvature of each unknown
-    NodeVec rhs = -g_[j];
-    BorderMat rhsB = B_[j];
+    rhs = -g_[j];
+    rhsB = B_[j];
+    double* dj = Dj.data();
+    double* rb = rhsB.data();
     if (j > 0) {
-      // M_j = E_{j-1}^T L_{j-1}^-T: the sub-diagonal block of the Cholesky factor of A.
-      M_[j] = E_[j - 1].transpose().lazyProduct(Linv_[j - 1].transpose());
-      Dj.noalias() -= M_[j].lazyProduct(M_[j].transpose());
-      rhs.noalias() -= M_[j].lazyProduct(zr_[j - 1]);
-      rhsB.noalias() -= M_[j].lazyProduct(ZB_[j - 1]);
+      // M_j = E_{j-1}^T L_{j-1}^-T: the sub-diagonal block of the Cholesky factor of A. Stored as
+      // M_j^T(c, r) = M_j(r, c) = sum_{k <= c} E(k, r) U(k, c).
+      const double* e = E_[j - 1].data();
+      const double* u = U_[j - 1].data();
+      double* mt = Mt_[j].data();
+      for (int r = 0; r < kN; ++r)
+        for (int c = 0; c < kN; ++c) mt[c + kN * r] = dot(e + kN * r, u + kN * c, c + 1);
+      const double* zp = zr_[j - 1].data();
+      const double* zbp = ZB_[j - 1].data();
+      for (int r = 0; r < kN; ++r) {
+        const double* mr = mt + kN * r;
+        for (int c = 0; c <= r; ++c) dj[r + kN * c] -= dot(mr, mt + kN * c, kN);
+        rhs(r) -= dot(mr, zp, kN);
+        for (int b = 0; b < kG; ++b) rb[r + kN * b] -= dot(mr, zbp + kN * b, kN);
+      }
     }
-    if (!inverse_cholesky(Dj, Linv_[j])) return false;
-    zr_[j].noalias() = Linv_[j].lazyProduct(rhs);
-    ZB_[j].noalias() = Linv_[j].lazyProduct(rhsB);
+    if (!inverse_cholesky(Dj, U_[j])) return false;
+    // zr_j = L_j^-1 rhs, ZB_j = L_j^-1 rhsB: row r of L^-1 is column r of U, nonzero up to r.
+    const double* u = U_[j].data();
+    double* zo = zr_[j].data();
+    double* zbo = ZB_[j].data();
+    for (int r = 0; r < kN; ++r) {
+      const double* ur = u + kN * r;
+      zo[r] = dot(ur, rhs.data(), r + 1);
+      for (int b = 0; b < kG; ++b) zbo[r + kN * b] = dot(ur, rb + kN * b, r + 1);
+    }
   }
   GlobalMat S = C_;
   S.diagonal() *= 1.0 + lambda;
   GlobalVec rG = -gG_;
   for (std::size_t j = 0; j < n; ++j) {
-    S.noalias() -= ZB_[j].transpose().lazyProduct(ZB_[j]);
-    rG.noalias() -= ZB_[j].transpose().lazyProduct(zr_[j]);
+    const double* zb = ZB_[j].data();
+    const double* z = zr_[j].data();
+    for (int a = 0; a < kG; ++a) {
+      for (int b = 0; b <= a; ++b) S(a, b) -= dot(zb + kN * a, zb + kN * b, kN);
+      rG(a) -= dot(zb + kN * a, z, kN);
+    }
   }
+  for (int a = 0; a < kG; ++a)
+    for (int b = a + 1; b < kG; ++b) S(a, b) = S(b, a);
   S_.compute(S);
   if (S_.info() != Eigen::Success) return false;
   dG = S_.solve(rG);
   dx.resize(n);
   for (std::size_t j = n; j-- > 0;) {
+    // dx_j = L_j^-T (zr_j - ZB_j dG - M_{j+1}^T dx_{j+1}); L_j^-T = U_j, upper triangular.
     NodeVec z = zr_[j];
     z.noalias() -= ZB_[j].lazyProduct(dG);
-    if (j + 1 < n) z.noalias() -= M_[j + 1].transpose().lazyProduct(dx[j + 1]);
-    dx[j].noalias() = Linv_[j].transpose().lazyProduct(z);
+    if (j + 1 < n) {
+      const double* mt = Mt_[j + 1].data();
+      const double* xn = dx[j + 1].data();
+      for (int r = 0; r < kN; ++r) {
+        double s = 0.0;
+        for (int k = 0; k < kN; ++k) s += mt[r + kN * k] * xn[k];
+        z(r) -= s;
+      }
+    }
+    const double* u = U_[j].data();
+    for (int r = 0; r < kN; ++r) {
+      double s = 0.0;
+      for (int k = r; k < kN; ++k) s += u[r + kN * k] * z(k);
+      dx[j](r) = s;
+    }
   }
   return dx.empty() || dx[0].allFinite();
 }
@@ -118,19 +183,19 @@ bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG)
 NodeMat WindowSystem::node_covariance(std::size_t k) const {
   // (H^-1)_kk = (A^-1)_kk + Y_k S^-1 Y_k^T with Y = A^-1 B. (A^-1)_kk = sum_{i >= k} W_i^T W_i over the
   // blocks W_i = (L^-1)_{ik} of the inverse factor: W_k = L_k^-1, W_i = -L_i^-1 M_i W_{i-1}.
-  const std::size_t n = Linv_.size();
-  NodeMat W = Linv_[k];
+  const std::size_t n = U_.size();
+  NodeMat W = U_[k].transpose();
   NodeMat Ainv = W.transpose().lazyProduct(W);
   for (std::size_t i = k + 1; i < n; ++i) {
-    const NodeMat MW = M_[i].lazyProduct(W);
-    W.noalias() = -Linv_[i].lazyProduct(MW);
+    const NodeMat MW = Mt_[i].transpose().lazyProduct(W);
+    W.noalias() = -U_[i].transpose().lazyProduct(MW);
     Ainv.noalias() += W.transpose().lazyProduct(W);
   }
   // Back substitution of L^-1 B down to node k.
-  BorderMat Y = Linv_[n - 1].transpose().lazyProduct(ZB_[n - 1]);
+  BorderMat Y = U_[n - 1].lazyProduct(ZB_[n - 1]);
   for (std::size_t i = n - 1; i-- > k;) {
-    const BorderMat rhs = ZB_[i] - M_[i + 1].transpose().lazyProduct(Y);
-    Y.noalias() = Linv_[i].transpose().lazyProduct(rhs);
+    const BorderMat rhs = ZB_[i] - Mt_[i + 1].lazyProduct(Y);
+    Y.noalias() = U_[i].lazyProduct(rhs);
   }
   return Ainv + Y.lazyProduct(S_.solve(Y.transpose()));
 }

@@ -7,9 +7,10 @@
 // Solve by the block Cholesky factor of A (diagonal L_j, sub-diagonal M_j = E_{j-1}^T L_{j-1}^-T),
 // then the 4 x 4 Schur complement of the globals S = C - (L^-1 B)^T (L^-1 B): O(n) in the nodes,
 // about 4,000 flops per node, against O(n^3) dense or Ceres' sparse Cholesky with its per-solve set-up.
-// The diagonal factors are kept as their inverses L_j^-1 (by hand, inverse_cholesky): every use is
-// then a fixed-size product, where Eigen's triangular solves with a matrix right-hand side go through
-// its blocked GEMM kernels and cost several times more at 9 x 9 (measured: 3/4 of the solve).
+// The diagonal factors are kept as their inverses, transposed (U_j = L_j^-T, by hand, inverse_cholesky):
+// every use is then a product, where Eigen's triangular solves with a matrix right-hand side go through
+// its blocked GEMM kernels and cost several times more at 9 x 9 (measured: 3/4 of the solve). The
+// products are hand loops over contiguous columns (window_system.cpp: why).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
@@ -82,8 +83,8 @@ class WindowSystem {
   std::vector<NodeVec> g_;
   GlobalVec gG_;
   // Factorisation of the last solve.
-  std::vector<NodeMat> Linv_;  // L_j^-1
-  std::vector<NodeMat> M_;
+  std::vector<NodeMat> U_;     // L_j^-T (upper triangular)
+  std::vector<NodeMat> Mt_;    // M_j^T
   std::vector<BorderMat> ZB_;  // L^-1 B, per node
   std::vector<NodeVec> zr_;    // L^-1 (-g), per node
   // Computed once on the identity so that it is never moved or copied with Eigen's uninitialised
