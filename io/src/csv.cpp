@@ -193,11 +193,28 @@ void CsvWriter::cell(std::string_view s) {
   buf_.append(s);
 }
 
-void CsvWriter::flush() {
-  FilePtr f(std::fopen(file_.c_str(), "wb"));
-  if (!f) throw format_error(file_, 1, 1, "a writable file", std::strerror(errno));
-  if (std::fwrite(buf_.data(), 1, buf_.size(), f.get()) != buf_.size() || std::fflush(f.get()) != 0)
+CsvWriter::~CsvWriter() {
+  if (f_) std::fclose(f_);  // not flushed (an exception on the way): the partial file is left
+}
+
+void CsvWriter::write_chunk() {
+  if (!f_) {
+    f_ = std::fopen(file_.c_str(), "wb");
+    if (!f_) throw format_error(file_, 1, 1, "a writable file", std::strerror(errno));
+  }
+  if (std::fwrite(buf_.data(), 1, buf_.size(), f_) != buf_.size())
     throw format_error(file_, 1, 1, "a complete write", std::strerror(errno));
+  buf_.clear();
+}
+
+void CsvWriter::flush() {
+  write_chunk();
+  const bool flushed = std::fflush(f_) == 0;
+  const int err = errno;
+  const bool closed = std::fclose(f_) == 0;
+  f_ = nullptr;
+  if (!flushed || !closed)
+    throw format_error(file_, 1, 1, "a complete write", std::strerror(flushed ? errno : err));
 }
 
 }  // namespace armtrack::io::detail

@@ -82,10 +82,15 @@ class CsvReader {
   bool have_prev_t_ = false;
 };
 
-/// Buffered writer: appends cells with std::to_chars (shortest round-trip form) and writes once.
+/// Buffered writer: appends cells with std::to_chars (shortest round-trip form) and writes the file in
+/// chunks of kChunk bytes (opened on the first), so that a large file never sits whole in memory (a
+/// 35 MB states.csv grown in one string cost its copies and page faults: a fifth of a fuse's sys time).
 class CsvWriter {
  public:
-  explicit CsvWriter(std::filesystem::path file) : file_(std::move(file)) {}
+  explicit CsvWriter(std::filesystem::path file) : file_(std::move(file)) { buf_.reserve(kChunk + 4096); }
+  ~CsvWriter();
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
   void header(std::string_view h) {
     buf_.append(h);
     buf_.push_back('\n');
@@ -97,16 +102,21 @@ class CsvWriter {
   void end_row() {
     buf_.push_back('\n');
     first_ = true;
+    if (buf_.size() >= kChunk) write_chunk();
   }
-  /// Writes the file; throws FormatError when it cannot be written.
+  /// Writes the rest and closes the file; throws FormatError when it cannot be written (here or at
+  /// an earlier end_row()).
   void flush();
 
  private:
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;
   void sep() {
     if (!first_) buf_.push_back(',');
     first_ = false;
   }
+  void write_chunk();  // opens the file if needed, writes buf_ and empties it
   std::filesystem::path file_;
+  std::FILE* f_ = nullptr;
   std::string buf_;
   bool first_ = true;
 };

@@ -7,7 +7,7 @@
 
 namespace armtrack::io {
 
-SessionFolder read_session_folder(const std::filesystem::path& dir) {
+SessionFolder read_session_folder(const std::filesystem::path& dir, bool with_truth) {
   if (!std::filesystem::is_directory(dir))
     throw detail::format_error(dir, 1, 1, "a session folder (directory)", "no such directory");
   SessionFolder s;
@@ -15,7 +15,7 @@ SessionFolder read_session_folder(const std::filesystem::path& dir) {
   s.detections = read_detections_csv(dir / "detections.csv");
   s.camera = read_camera_yaml(dir / "camera.yaml");
   s.subject = read_subject_yaml(dir / "subject.yaml");
-  if (std::filesystem::exists(dir / "truth.csv")) s.truth = read_truth_csv(dir / "truth.csv");
+  if (with_truth && std::filesystem::exists(dir / "truth.csv")) s.truth = read_truth_csv(dir / "truth.csv");
   return s;
 }
 

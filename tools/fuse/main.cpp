@@ -153,7 +153,8 @@ int main(int argc, char** argv) {
                    args->session.c_str());
       return 1;
     }
-    const io::SessionFolder session = io::read_session_folder(args->session);
+    // The truth is not fused: left unread.
+    const io::SessionFolder session = io::read_session_folder(args->session, /*with_truth=*/false);
     const est::Method method = args->method.value_or(session.subject.imu_segment == est::ImuSegment::kUpperArm
                                                          ? est::Method::kDeterministic
                                                          : est::Method::kEkfLm);

@@ -181,6 +181,26 @@ TEST(SessionFolder, whole_folder_round_trips_and_truth_is_optional) {
   back = read_session_folder(dir.path() / "session");
   ASSERT_EQ(back.truth.size(), 1u);
   EXPECT_EQ(back.truth[0].p_wrist_W, Eigen::Vector3d(0.55, 0, 1.4));
+  EXPECT_TRUE(read_session_folder(dir.path() / "session", /*with_truth=*/false).truth.empty());
+}
+
+TEST(SessionFolder, states_larger_than_the_writers_chunk_round_trip_whole) {
+  // The writer writes in chunks of 1 MB: 20,000 rows (about 8 MB) span several.
+  TempDir dir;
+  std::vector<est::ArmEstimate> rows(20000);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    rows[i].t = 0.01 * static_cast<double>(i + 1);
+    rows[i].p_wrist_W = {0.1 / static_cast<double>(i + 1), 0.2, 0.3};
+    rows[i].cov_wrist_W = Eigen::Matrix3d::Identity() * 1e-4;
+  }
+  write_states_csv(dir.path() / "states.csv", rows);
+  const auto back = read_states_csv(dir.path() / "states.csv");
+  ASSERT_EQ(back.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); i += 997) {
+    EXPECT_EQ(back[i].t, rows[i].t);
+    EXPECT_EQ(back[i].p_wrist_W, rows[i].p_wrist_W);
+  }
+  EXPECT_EQ(back.back().t, rows.back().t);
 }
 
 }  // namespace

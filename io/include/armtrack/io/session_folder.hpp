@@ -59,8 +59,9 @@ struct SessionFolder {
   est::Subject subject;
   std::vector<est::TruthSample> truth;  ///< empty when truth.csv is absent
 };
-/// Reads imu.csv, detections.csv, camera.yaml, subject.yaml (required) and truth.csv (if present).
-SessionFolder read_session_folder(const std::filesystem::path& dir);
+/// Reads imu.csv, detections.csv, camera.yaml, subject.yaml (required) and truth.csv (if present and
+/// with_truth; a caller that has no use for the truth spares its parsing, a third of the folder).
+SessionFolder read_session_folder(const std::filesystem::path& dir, bool with_truth = true);
 /// Creates DIR if needed and writes every file; truth.csv only when there is truth.
 void write_session_folder(const std::filesystem::path& dir, const SessionFolder& session);
 
