@@ -62,7 +62,7 @@ struct Prior {
 
 /// One root in play: the window's states, its prior, its cost at the last solve.
 struct Hypothesis {
-  std::deque<NodeVec> x;  ///< aligned with the node data
+  std::vector<NodeVec> x;  ///< aligned with the node data (a vector: indexed in every inner loop)
   GlobalVec G = GlobalVec::Zero();
   Prior prior;
   double cost = 0.0;
@@ -91,7 +91,7 @@ struct FixedLagSmoother::Impl {
   void restart();
 
   // The window's problem (fixed_lag_solve.cpp).
-  double cost(const detail::Hypothesis& h, const std::deque<detail::NodeVec>& x,
+  double cost(const detail::Hypothesis& h, const std::vector<detail::NodeVec>& x,
               const detail::GlobalVec& G) const;
   double linearize(detail::Hypothesis& h) const;
   void solve(detail::Hypothesis& h, int max_iterations);
@@ -130,7 +130,7 @@ struct FixedLagSmoother::Impl {
   FixedLagStats stats;
   // minimise()'s scratch, kept to spare an allocation per iteration.
   std::vector<detail::NodeVec> dx_scratch;
-  std::deque<detail::NodeVec> x_scratch;
+  std::vector<detail::NodeVec> x_scratch;
 };
 
 }  // namespace armtrack::est

@@ -147,7 +147,7 @@ void FixedLagSmoother::Impl::close_linear_residuals(NodeData& d, double dt) cons
   d.HGG = d.Ig.transpose().lazyProduct(d.Ig);
 }
 
-double FixedLagSmoother::Impl::cost(const Hypothesis& h, const std::deque<NodeVec>& x,
+double FixedLagSmoother::Impl::cost(const Hypothesis& h, const std::vector<NodeVec>& x,
                                     const GlobalVec& G) const {
   const PriorVec dy = prior_point(x[0], G) - h.prior.y_lin;
   double c = h.prior.c0 + h.prior.g.dot(dy) + 0.5 * dy.dot(h.prior.H * dy);
@@ -240,7 +240,7 @@ double FixedLagSmoother::Impl::minimise(Hypothesis& h, int max_iterations) {
   double lambda = 1e-4;
   std::vector<NodeVec>& dx = dx_scratch;
   GlobalVec dG;
-  std::deque<NodeVec>& x_new = x_scratch;
+  std::vector<NodeVec>& x_new = x_scratch;
   for (int it = 0; it < max_iterations; ++it) {
     ++stats.iterations;
     double c_new = c;
@@ -380,7 +380,7 @@ void FixedLagSmoother::Impl::marginalise(Hypothesis& h) const {
   p.g = p.H * (p.y_lin - mu);
   p.c0 = c_min + 0.5 * p.g.dot(P * p.g);
   h.prior = p;
-  h.x.pop_front();
+  h.x.erase(h.x.begin());
   h.cov.pop_front();
 }
 
