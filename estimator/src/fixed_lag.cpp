@@ -194,6 +194,11 @@ void FixedLagSmoother::Impl::close_node() {
   NodeData& d = data.back();
   d.closed = true;
   close_linear_residuals(d, d.increment.T);
+  if (data.size() >= 2) {
+    const NodeData& prev = data[data.size() - 2];
+    d.D_linear = prev.Hbb + d.Haa;
+    d.B_linear = prev.HbG + d.HaG;
+  }
   NodeData next;
   next.node = d.after.back();
   next.length =

@@ -49,6 +49,11 @@ struct NodeData {
   NodeMat Haa, Hab, Hbb;
   BorderMat HaG, HbG;
   GlobalMat HGG;
+  // ... and what they give this node's diagonal and border blocks together with the previous node's
+  // (Hbb, HbG of node j - 1 plus Haa, HaG of node j; when closed and not the first): set, not summed,
+  // by every linearisation.
+  NodeMat D_linear;
+  BorderMat B_linear;
 };
 
 /// Gaussian prior on the oldest node and the globals (the marginalised past):

@@ -171,20 +171,38 @@ double FixedLagSmoother::Impl::cost(const Hypothesis& h, const std::vector<NodeV
 double FixedLagSmoother::Impl::linearize(Hypothesis& h) const {
   const std::size_t n = data.size();
   WindowSystem& S = h.system;
-  S.reset(n);
+  S.resize(n);  // D, E and B are set below, node by node
   h.factored = false;
   const PriorVec dy = prior_point(h.x[0], h.G) - h.prior.y_lin;
   const PriorVec grad = h.prior.g + h.prior.H * dy;
   double c = h.prior.c0 + h.prior.g.dot(dy) + 0.5 * dy.dot(h.prior.H * dy);
-  S.D(0) += h.prior.H.topLeftCorner<kNodeDim, kNodeDim>();
-  S.B(0) += h.prior.H.topRightCorner<kNodeDim, kGlobalDim>();
   S.C() += h.prior.H.bottomRightCorner<kGlobalDim, kGlobalDim>();
   S.g(0) += grad.head<kNodeDim>();
   S.gG() += grad.tail<kGlobalDim>();
   for (std::size_t j = 0; j < n; ++j) {
     const NodeData& d = data[j];
+    // The constant curvature of the linear residuals on both sides of the node (close_linear_residuals;
+    // the sums in the order they were added one by one: the prior, Hbb of node j - 1, Haa of node j).
+    if (j == 0) {
+      S.D(0) = h.prior.H.topLeftCorner<kNodeDim, kNodeDim>();
+      S.B(0) = h.prior.H.topRightCorner<kNodeDim, kGlobalDim>();
+      if (d.closed) {
+        S.D(0) += d.Haa;
+        S.B(0) += d.HaG;
+      }
+    } else if (d.closed) {
+      S.D(j) = d.D_linear;
+      S.B(j) = d.B_linear;
+    } else {
+      S.D(j) = data[j - 1].Hbb;
+      S.B(j) = data[j - 1].HbG;
+    }
+    if (d.closed)
+      S.E(j) = d.Hab;
+    else
+      S.E(j).setZero();
     if (d.closed) {
-      // The linear residuals: constant curvature (close_linear_residuals), gradient J^T r.
+      // The linear residuals: gradient J^T r.
       const Eigen::Matrix<double, 6, 1> r = inertial_residual(d, h.x[j], h.x[j + 1], h.G);
       c += 0.5 * r.squaredNorm();
       Eigen::Vector3d ro = Eigen::Vector3d::Zero();
@@ -192,11 +210,6 @@ double FixedLagSmoother::Impl::linearize(Hypothesis& h) const {
         ro = orientation_residual(d, h.x[j], h.x[j + 1]);
         c += 0.5 * ro.squaredNorm();
       }
-      S.D(j) += d.Haa;
-      S.D(j + 1) += d.Hbb;
-      S.E(j) += d.Hab;
-      S.B(j) += d.HaG;
-      S.B(j + 1) += d.HbG;
       S.C() += d.HGG;
       S.g(j).noalias() += d.Ia.transpose() * r + d.Oa.transpose() * ro;
       S.g(j + 1).noalias() += d.Ib.transpose() * r + d.Ob.transpose() * ro;

@@ -5,10 +5,10 @@
 
 namespace armtrack::est::detail {
 
-void WindowSystem::reset(std::size_t n) {
-  D_.assign(n, NodeMat::Zero());
-  E_.assign(n, NodeMat::Zero());
-  B_.assign(n, BorderMat::Zero());
+void WindowSystem::resize(std::size_t n) {
+  D_.resize(n);
+  E_.resize(n);
+  B_.resize(n);
   g_.assign(n, NodeVec::Zero());
   C_.setZero();
   gG_.setZero();

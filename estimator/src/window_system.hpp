@@ -29,8 +29,9 @@ using GlobalMat = Eigen::Matrix<double, kGlobalDim, kGlobalDim>;
 
 class WindowSystem {
  public:
-  /// Zeroes the system for n nodes.
-  void reset(std::size_t n);
+  /// Sizes the system for n nodes and zeroes the gradients and C only: the caller sets every D_j, E_j
+  /// and B_j (spares zeroing what is overwritten).
+  void resize(std::size_t n);
   std::size_t nodes() const { return D_.size(); }
 
   /// Adds a residual block r (m rows) with Jacobians Ja (node j), Jb (node j + 1) and Jg (globals), each
