@@ -287,11 +287,7 @@ double FixedLagSmoother::Impl::minimise(Hypothesis& h, int max_iterations) {
 
 const NodeMat& FixedLagSmoother::Impl::node_covariance(Hypothesis& h, std::size_t j) {
   if (!h.cov[j]) {
-    if (!h.factored) {
-      std::vector<NodeVec> dx;
-      GlobalVec dG;
-      h.factored = h.system.solve(0.0, dx, dG);
-    }
+    if (!h.factored) h.factored = h.system.factor_undamped();
     h.cov[j] = h.factored ? h.system.node_covariance(j) : NodeMat::Identity();
   }
   return *h.cov[j];

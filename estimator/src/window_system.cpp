@@ -96,7 +96,7 @@ bool inverse_cholesky(const NodeMat& A, NodeMat& U) {
 
 }  // namespace
 
-bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG) {
+bool WindowSystem::factor(double lambda, bool with_gradient) {
   const std::size_t n = D_.size();
   U_.resize(n);
   Mt_.resize(n);
@@ -125,7 +125,7 @@ bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG)
       for (int r = 0; r < kN; ++r) {
         const double* mr = mt + kN * r;
         for (int c = 0; c <= r; ++c) dj[r + kN * c] -= dot(mr, mt + kN * c, kN);
-        rhs(r) -= dot(mr, zp, kN);
+        if (with_gradient) rhs(r) -= dot(mr, zp, kN);
         for (int b = 0; b < kG; ++b) rb[r + kN * b] -= dot(mr, zbp + kN * b, kN);
       }
     }
@@ -136,7 +136,7 @@ bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG)
     double* zbo = ZB_[j].data();
     for (int r = 0; r < kN; ++r) {
       const double* ur = u + kN * r;
-      zo[r] = dot(ur, rhs.data(), r + 1);
+      if (with_gradient) zo[r] = dot(ur, rhs.data(), r + 1);
       for (int b = 0; b < kG; ++b) zbo[r + kN * b] = dot(ur, rb + kN * b, r + 1);
     }
   }
@@ -148,14 +148,20 @@ bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG)
     const double* z = zr_[j].data();
     for (int a = 0; a < kG; ++a) {
       for (int b = 0; b <= a; ++b) S(a, b) -= dot(zb + kN * a, zb + kN * b, kN);
-      rG(a) -= dot(zb + kN * a, z, kN);
+      if (with_gradient) rG(a) -= dot(zb + kN * a, z, kN);
     }
   }
   for (int a = 0; a < kG; ++a)
     for (int b = a + 1; b < kG; ++b) S(a, b) = S(b, a);
   S_.compute(S);
-  if (S_.info() != Eigen::Success) return false;
-  dG = S_.solve(rG);
+  rG_ = rG;
+  return S_.info() == Eigen::Success;
+}
+
+bool WindowSystem::solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG) {
+  if (!factor(lambda, true)) return false;
+  const std::size_t n = D_.size();
+  dG = S_.solve(rG_);
   dx.resize(n);
   for (std::size_t j = n; j-- > 0;) {
     // dx_j = L_j^-T (zr_j - ZB_j dG - M_{j+1}^T dx_{j+1}); L_j^-T = U_j, upper triangular.

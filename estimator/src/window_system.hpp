@@ -74,10 +74,16 @@ class WindowSystem {
 
   /// Solves (H + lambda diag(H)) d = -g; false when not positive definite.
   bool solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG);
-  /// After a successful solve(0, ...): the 9 x 9 block of H^-1 of node k (its marginal covariance).
+  /// Factorises H undamped without the gradient's share of the solve (node_covariance's need); false
+  /// when not positive definite.
+  bool factor_undamped() { return factor(0.0, false); }
+  /// After a successful solve(0, ...) or factor_undamped(): the 9 x 9 block of H^-1 of node k (its
+  /// marginal covariance).
   NodeMat node_covariance(std::size_t k) const;
 
  private:
+  // The factorisation below (lambda: as solve), and with_gradient the forward substitution of -g.
+  bool factor(double lambda, bool with_gradient);
   std::vector<NodeMat> D_, E_;
   std::vector<BorderMat> B_;
   GlobalMat C_;
@@ -88,6 +94,7 @@ class WindowSystem {
   std::vector<NodeMat> Mt_;    // M_j^T
   std::vector<BorderMat> ZB_;  // L^-1 B, per node
   std::vector<NodeVec> zr_;    // L^-1 (-g), per node
+  GlobalVec rG_;               // the globals' right-hand side after the nodes' elimination
   // Computed once on the identity so that it is never moved or copied with Eigen's uninitialised
   // ComputationInfo (UBSan: "not a valid value for type 'ComputationInfo'").
   Eigen::LLT<GlobalMat> S_{GlobalMat::Identity()};
