@@ -56,7 +56,10 @@ inline double dot(const double* a, const double* b, int n) {
 }
 
 // U = L^-T for the lower Cholesky factor L of a 9 x 9 matrix (only its lower triangle is read), by hand
-// (window_system.hpp: why); false when A is not positive definite.
+// (window_system.hpp: why); false when A is not positive definite. Every loop is unrolled (GCC's
+// pragma): the short inner loops' bounds are then constants and their overhead is gone (measured:
+// less than half the instructions, the lagged fuse 13 % faster; the same operations in the same order).
+// Unrolling the factor's other loops the same way measured slower.
 bool inverse_cholesky(const NodeMat& A, NodeMat& U) {
   // Column by column, with each pivot's reciprocal computed once (a division costs 20 multiplications).
   // Lt = L^T: column c of Lt is row c of L, contiguous.
@@ -64,17 +67,21 @@ bool inverse_cholesky(const NodeMat& A, NodeMat& U) {
   double* lt = Lt.data();
   const double* a = A.data();
   NodeVec inv_diag;
+#pragma GCC unroll 9
   for (int c = 0; c < kN; ++c) {
     const double* lc = lt + kN * c;
     double d = a[c + kN * c];
+#pragma GCC unroll 9
     for (int k = 0; k < c; ++k) d -= lc[k] * lc[k];
     if (!(d > 0.0)) return false;  // also NaN
     const double l = std::sqrt(d);
     inv_diag(c) = 1.0 / l;
     lt[c + kN * c] = l;
+#pragma GCC unroll 9
     for (int r = c + 1; r < kN; ++r) {
       const double* lr = lt + kN * r;
       double s = a[r + kN * c];
+#pragma GCC unroll 9
       for (int k = 0; k < c; ++k) s -= lr[k] * lc[k];
       lt[c + kN * r] = s * inv_diag(c);
     }
@@ -82,11 +89,14 @@ bool inverse_cholesky(const NodeMat& A, NodeMat& U) {
   // L^-1 (r, c) = -sum_{c <= k < r} L(r, k) L^-1(k, c) / L(r, r), stored as U(c, r).
   U.setZero();
   double* u = U.data();
+#pragma GCC unroll 9
   for (int c = 0; c < kN; ++c) {
     u[c + kN * c] = inv_diag(c);
+#pragma GCC unroll 9
     for (int r = c + 1; r < kN; ++r) {
       const double* lr = lt + kN * r;
       double s = 0.0;
+#pragma GCC unroll 9
       for (int k = c; k < r; ++k) s -= lr[k] * u[c + kN * k];
       u[c + kN * r] = s * inv_diag(r);
     }
