@@ -128,15 +128,26 @@ bool WindowSystem::factor(double lambda, bool with_gradient) {
       const double* e = E_[j - 1].data();
       const double* u = U_[j - 1].data();
       double* mt = Mt_[j].data();
-      for (int r = 0; r < kN; ++r)
-        for (int c = 0; c < kN; ++c) mt[c + kN * r] = dot(e + kN * r, u + kN * c, c + 1);
+      // The linear residuals give E_j = [X 0; Y Z] with zero (p, v) x eps block (the orientation residual
+      // is on eps alone, the inertial one's Jacobian on eps_{j+1} is zero): then M_j's eps rows are zero
+      // left of column 6, and every product that reaches them sums columns 6..8 only (the terms left
+      // out are exact zeros). Checked, not assumed.
+      const int k0 = E_[j - 1].block<6, 3>(0, 6).isZero(0.0) ? 6 : 0;  // where M_j's eps rows start
+      for (int r = 0; r < kN; ++r) {
+        const int from = r < 6 ? 0 : k0;
+        for (int c = 0; c < from; ++c) mt[c + kN * r] = 0.0;
+        for (int c = from; c < kN; ++c)
+          mt[c + kN * r] = dot(e + kN * r + from, u + kN * c + from, c + 1 - from);
+      }
       const double* zp = zr_[j - 1].data();
       const double* zbp = ZB_[j - 1].data();
       for (int r = 0; r < kN; ++r) {
-        const double* mr = mt + kN * r;
-        for (int c = 0; c <= r; ++c) dj[r + kN * c] -= dot(mr, mt + kN * c, kN);
-        if (with_gradient) rhs(r) -= dot(mr, zp, kN);
-        for (int b = 0; b < kG; ++b) rb[r + kN * b] -= dot(mr, zbp + kN * b, kN);
+        const int from = r < 6 ? 0 : k0;
+        const double* mr = mt + kN * r + from;
+        const int len = kN - from;
+        for (int c = 0; c <= r; ++c) dj[r + kN * c] -= dot(mr, mt + kN * c + from, len);
+        if (with_gradient) rhs(r) -= dot(mr, zp + from, len);
+        for (int b = 0; b < kG; ++b) rb[r + kN * b] -= dot(mr, zbp + kN * b + from, len);
       }
     }
     if (!inverse_cholesky(Dj, U_[j])) return false;
