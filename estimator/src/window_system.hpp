@@ -7,9 +7,10 @@
 // Solve by the block Cholesky factor of A (diagonal L_j, sub-diagonal M_j = E_{j-1}^T L_{j-1}^-T),
 // then the 4 x 4 Schur complement of the globals S = C - (L^-1 B)^T (L^-1 B): O(n) in the nodes,
 // about 4,000 flops per node, against O(n^3) dense or Ceres' sparse Cholesky with its per-solve set-up.
-// The diagonal factors are kept as their inverses L_j^-1 (by hand, inverse_cholesky): every use is
-// then a fixed-size product, where Eigen's triangular solves with a matrix right-hand side go through
-// its blocked GEMM kernels and cost several times more at 9 x 9 (measured: 3/4 of the solve).
+// The diagonal factors are kept as their inverses, transposed (U_j = L_j^-T, by hand, inverse_cholesky):
+// every use is then a product, where Eigen's triangular solves with a matrix right-hand side go through
+// its blocked GEMM kernels and cost several times more at 9 x 9 (measured: 3/4 of the solve). The
+// products are hand loops over contiguous columns (window_system.cpp: why).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
@@ -28,8 +29,9 @@ using GlobalMat = Eigen::Matrix<double, kGlobalDim, kGlobalDim>;
 
 class WindowSystem {
  public:
-  /// Zeroes the system for n nodes.
-  void reset(std::size_t n);
+  /// Sizes the system for n nodes and zeroes the gradients and C only: the caller sets every D_j, E_j
+  /// and B_j (spares zeroing what is overwritten).
+  void resize(std::size_t n);
   std::size_t nodes() const { return D_.size(); }
 
   /// Adds a residual block r (m rows) with Jacobians Ja (node j), Jb (node j + 1) and Jg (globals), each
@@ -72,20 +74,27 @@ class WindowSystem {
 
   /// Solves (H + lambda diag(H)) d = -g; false when not positive definite.
   bool solve(double lambda, std::vector<NodeVec>& dx, GlobalVec& dG);
-  /// After a successful solve(0, ...): the 9 x 9 block of H^-1 of node k (its marginal covariance).
+  /// Factorises H undamped without the gradient's share of the solve (node_covariance's need); false
+  /// when not positive definite.
+  bool factor_undamped() { return factor(0.0, false); }
+  /// After a successful solve(0, ...) or factor_undamped(): the 9 x 9 block of H^-1 of node k (its
+  /// marginal covariance).
   NodeMat node_covariance(std::size_t k) const;
 
  private:
+  // The factorisation below (lambda: as solve), and with_gradient the forward substitution of -g.
+  bool factor(double lambda, bool with_gradient);
   std::vector<NodeMat> D_, E_;
   std::vector<BorderMat> B_;
   GlobalMat C_;
   std::vector<NodeVec> g_;
   GlobalVec gG_;
   // Factorisation of the last solve.
-  std::vector<NodeMat> Linv_;  // L_j^-1
-  std::vector<NodeMat> M_;
+  std::vector<NodeMat> U_;     // L_j^-T (upper triangular)
+  std::vector<NodeMat> Mt_;    // M_j^T
   std::vector<BorderMat> ZB_;  // L^-1 B, per node
   std::vector<NodeVec> zr_;    // L^-1 (-g), per node
+  GlobalVec rG_;               // the globals' right-hand side after the nodes' elimination
   // Computed once on the identity so that it is never moved or copied with Eigen's uninitialised
   // ComputationInfo (UBSan: "not a valid value for type 'ComputationInfo'").
   Eigen::LLT<GlobalMat> S_{GlobalMat::Identity()};
