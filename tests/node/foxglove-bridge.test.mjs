@@ -115,7 +115,10 @@ test("FoxgloveClient receives the demo's ArmState through the bridge", { timeout
     ++matched;
     assert.equal(text.match(/"t_meas_ns":(\d+)/)[1], r.t);
     for (const [a, b] of [[m.p_wrist_W.x, r.wx], [m.p_wrist_W.y, r.wy], [m.p_wrist_W.z, r.wz], [m.p_elbow_W.x, r.ex], [m.elbow_flexion_deg, r.flexion_deg]])
-      assert.ok(Math.abs(a - b) <= 1e-9, `seq ${m.sequence_number}: ${a} vs ${b}`);
+      // The store keeps estimates at float32 precision (README, "Where sessions go"): the stored value
+      // is the published one rounded to 24 significant bits, within half a float32 step of it.
+      assert.ok(Math.abs(a - b) <= 2 ** -24 * Math.abs(b) && Math.fround(a) === Math.fround(b),
+        `seq ${m.sequence_number}: ${a} vs ${b}`);
   }
   assert.ok(matched >= 0.95 * rows.length, `${matched} matched`);
   assert.ok(imuCount >= 0.95 * rows.length, `${imuCount} IMU samples`);
