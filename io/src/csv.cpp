@@ -22,11 +22,6 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-struct FileCloser {
-  void operator()(std::FILE* f) const { std::fclose(f); }
-};
-using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
-
 }  // namespace
 
 FormatError format_error(const std::filesystem::path& file, std::size_t line, std::size_t column,
@@ -193,26 +188,21 @@ void CsvWriter::cell(std::string_view s) {
   buf_.append(s);
 }
 
-CsvWriter::~CsvWriter() {
-  if (f_) std::fclose(f_);  // not flushed (an exception on the way): the partial file is left
-}
-
 void CsvWriter::write_chunk() {
   if (!f_) {
-    f_ = std::fopen(file_.c_str(), "wb");
+    f_.reset(std::fopen(file_.c_str(), "wb"));
     if (!f_) throw format_error(file_, 1, 1, "a writable file", std::strerror(errno));
   }
-  if (std::fwrite(buf_.data(), 1, buf_.size(), f_) != buf_.size())
+  if (std::fwrite(buf_.data(), 1, buf_.size(), f_.get()) != buf_.size())
     throw format_error(file_, 1, 1, "a complete write", std::strerror(errno));
   buf_.clear();
 }
 
 void CsvWriter::flush() {
   write_chunk();
-  const bool flushed = std::fflush(f_) == 0;
+  const bool flushed = std::fflush(f_.get()) == 0;
   const int err = errno;
-  const bool closed = std::fclose(f_) == 0;
-  f_ = nullptr;
+  const bool closed = std::fclose(f_.release()) == 0;
   if (!flushed || !closed)
     throw format_error(file_, 1, 1, "a complete write", std::strerror(flushed ? errno : err));
 }

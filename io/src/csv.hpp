@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -82,15 +83,17 @@ class CsvReader {
   bool have_prev_t_ = false;
 };
 
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+
 /// Buffered writer: appends cells with std::to_chars (shortest round-trip form) and writes the file in
 /// chunks of kChunk bytes (opened on the first), so that a large file never sits whole in memory (a
 /// 35 MB states.csv grown in one string cost its copies and page faults: a fifth of a fuse's sys time).
 class CsvWriter {
  public:
   explicit CsvWriter(std::filesystem::path file) : file_(std::move(file)) { buf_.reserve(kChunk + 4096); }
-  ~CsvWriter();
-  CsvWriter(const CsvWriter&) = delete;
-  CsvWriter& operator=(const CsvWriter&) = delete;
   void header(std::string_view h) {
     buf_.append(h);
     buf_.push_back('\n');
@@ -116,7 +119,7 @@ class CsvWriter {
   }
   void write_chunk();  // opens the file if needed, writes buf_ and empties it
   std::filesystem::path file_;
-  std::FILE* f_ = nullptr;
+  FilePtr f_;  // open from the first chunk until flush(); a writer not flushed leaves a partial file
   std::string buf_;
   bool first_ = true;
 };
