@@ -173,11 +173,15 @@ void Forwarder::send_manifest(Session& s, Clock::time_point now, std::vector<Out
 bool Forwarder::send_batch(Session& s, const std::string& name, Stream& st, Clock::time_point now,
                            std::vector<Outgoing>& out) {
   if (!st.marked || !window_.can_send(o_.batch_bytes / 2) || paced_out(now)) return false;
-  // A running session's rows go out as the recorder commits them, a few times a second in small
-  // batches (a burst of a second's rows would hold the live stream behind it); an ended session's up to
-  // its last cursor as fast as the window allows.
+  // A running session's rows go out as the recorder commits them, each stream once a trickle period,
+  // the streams spread evenly over the period (all of a second's rows in one burst would hold the live
+  // stream behind them in the uplink's queue); a stream with more than a batch waiting (after an
+  // outage) sends its next one at once, as the window allows. An ended session's rows go up to its
+  // last cursor as fast as the window allows.
   const bool trickle = s.open;
-  if (trickle && now - st.last_read < o_.trickle_period) return false;
+  const bool more_waiting = st.last_read == Clock::time_point{};  // or never read yet
+  if (trickle && !more_waiting && (now - st.last_read < o_.trickle_period || now < s.next_trickle))
+    return false;
   if (!trickle && st.sent >= st.home_last) return false;
   store::RowBatch b =
       source_.read(s.key, name, st.sent, trickle ? INT64_MAX : st.home_last, o_.batch_rows, o_.batch_bytes);
@@ -186,6 +190,7 @@ bool Forwarder::send_batch(Session& s, const std::string& name, Stream& st, Cloc
         b.rows > 0 && b.bytes.size() >= o_.batch_bytes / 2 ? Clock::time_point{} : now;  // more waiting?
     if (b.rows == 0) return false;
     st.home_last = std::max(st.home_last, b.last);
+    s.next_trickle = now + o_.trickle_period / static_cast<long>(std::max<std::size_t>(1, s.streams.size()));
   }
   Outgoing o;
   o.session_id = s.id;

@@ -203,6 +203,9 @@ void Guard::Impl::accept_all() {
       count(&GuardStats::refused);
       continue;
     }
+    // What Cyclone sends back (acknowledgements, heartbeats) goes at once, as on its own sockets.
+    const int one = 1;
+    ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     c.id = next_id++;
     c.client = fd;
     c.opened = c.last = Clock::now();

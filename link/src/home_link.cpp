@@ -2,6 +2,7 @@
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/link/home_link.hpp>
 #include <armtrack/link/link_health.hpp>
+#include <armtrack/link/tcp_nodelay.hpp>
 #include <armtrack/qos/link_profiles.hpp>
 #include <armtrack/qos/topics.hpp>
 #include <armtrack/store/database.hpp>
@@ -224,7 +225,9 @@ std::optional<std::string> HomeLink::poll(std::chrono::milliseconds wait) {
   local_->arm_buf.clear();
   while (local_->arm.take(local_->arm_buf, 256) > 0) {
   }
-  const auto min_gap = o_.live_arm_rate_hz > 0 ? static_cast<std::int64_t>(0.75e9 / o_.live_arm_rate_hz) : -1;
+  // At most --live-rate: a sample goes when the one sent before is a period old, less 10 % for the
+  // jitter of measurement times (0.75 sent every third 100 Hz sample, 33 Hz for 25).
+  const auto min_gap = o_.live_arm_rate_hz > 0 ? static_cast<std::int64_t>(0.9e9 / o_.live_arm_rate_hz) : -1;
   for (const auto& s : local_->arm_buf) {
     if (!s.info.valid_data || !loop_.fresh(s.data)) continue;
     arm_stats_.rate.tick();
@@ -256,6 +259,15 @@ std::optional<std::string> HomeLink::poll(std::chrono::milliseconds wait) {
   if (now >= next_health_ns_) {
     next_health_ns_ = now + static_cast<std::int64_t>(o_.health_period_s * 1e9);
     publish_health(now);
+  }
+  if (now >= next_nodelay_ns_) {
+    // Cyclone leaves Nagle's algorithm on for its connection to the hospital (tcp_nodelay.hpp); a new
+    // connection after an outage is found here within a second.
+    next_nodelay_ns_ = now + 1'000'000'000;
+    if (set_tcp_nodelay_on_port(static_cast<int>(o_.hospital_port)) > 0 && !said_nodelay_) {
+      said_nodelay_ = true;
+      log_("TCP_NODELAY set on the connection to the hospital (Cyclone leaves Nagle's algorithm on)");
+    }
   }
   return watchdog(now);
 }

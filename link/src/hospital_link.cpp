@@ -2,6 +2,7 @@
 #include <armtrack/dds/clock.hpp>
 #include <armtrack/dds/waitset.hpp>
 #include <armtrack/link/hospital_link.hpp>
+#include <armtrack/link/tcp_nodelay.hpp>
 #include <armtrack/live/convert.hpp>
 #include <armtrack/qos/link_profiles.hpp>
 #include <armtrack/qos/topics.hpp>
@@ -239,6 +240,9 @@ void HospitalLink::take(Channel& c, std::int64_t now) {
 void HospitalLink::heartbeat(std::int64_t now) {
   if (now >= next_hello_) {
     next_hello_ = now + static_cast<std::int64_t>(o_.hello_period_s * 1e9);
+    // What Cyclone sends the homes (receipts, heartbeats, its acknowledgements) without Nagle's wait
+    // (tcp_nodelay.hpp): its sockets on its own port, new ones after a home reconnects.
+    set_tcp_nodelay_on_port(static_cast<int>(o_.dds_port));
     for (auto& c : channels_) {
       armtrack_msg_LinkAck hello{};
       live::set_text(hello.patient_id, c->patient);

@@ -101,6 +101,7 @@ class Forwarder {
     Clock::time_point last_manifest{};
     std::map<std::string, Stream> streams;
     std::size_t turn = 0;  // the stream whose turn it is to send (they take turns)
+    Clock::time_point next_trickle{};  // a running session: its next stream's rows not before this
   };
   struct InFlight {
     std::uint64_t batch_id;

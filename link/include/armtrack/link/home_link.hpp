@@ -101,7 +101,8 @@ class HomeLink {
   mutable std::mutex fwd_mutex_;
   ForwarderStats fwd_stats_;
   bool was_online_ = false, said_unanswered_ = false;
-  std::int64_t last_arm_ns_ = 0, next_health_ns_ = 0;
+  std::int64_t last_arm_ns_ = 0, next_health_ns_ = 0, next_nodelay_ns_ = 0;
+  bool said_nodelay_ = false;
   std::optional<armtrack_msg_ArmState> live_instance_;  // the ArmState instance being sent live
   std::int64_t live_instance_seen_ns_ = 0;              // when its last sample came (wall clock)
   live::StreamStats arm_stats_;
