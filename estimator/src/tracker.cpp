@@ -138,6 +138,10 @@ std::optional<ArmEstimate> Tracker::feed_imu(const ImuMeasurement& raw) {
   ++stats_.imu_samples;
   const ImuMeasurement imu = orientation_filter_.correct(raw);
   if (lagged_) lagged_->feed_imu(imu);
+  if (!options_.causal) {
+    core_.last_imu = imu;  // arrival order is still checked against it
+    return std::nullopt;
+  }
   auto estimate = process_imu(core_, imu);
   if (options_.history_s > 0.0) {
     snapshots_.push_back({imu.t, core_});
@@ -151,6 +155,7 @@ std::optional<ArmEstimate> Tracker::feed_imu(const ImuMeasurement& raw) {
 bool Tracker::feed_detection(const PixelDetection& detection) {
   ++stats_.detections;
   if (lagged_) lagged_->feed_detection(detection);
+  if (!options_.causal) return true;
   const double t_last = core_.last_imu ? core_.last_imu->t : -std::numeric_limits<double>::infinity();
   const auto by_time = [](const PixelDetection& a, const PixelDetection& b) { return a.t < b.t; };
   if (detection.t >= t_last) {  // in sequence: equal times count as after the IMU sample

@@ -173,6 +173,7 @@ int main(int argc, char** argv) {
     options.orientation.enabled = args->gyro_aided;
     options.lagged = args->lag_s.has_value();
     options.fixed_lag.lag_s = args->lag_s.value_or(options.fixed_lag.lag_s);
+    options.causal = !args->lag_s;  // --lag writes the lagged track only: the causal filter is not run
     const est::BatchResult result = est::fuse_session(session.imu, session.detections, session.camera,
                                                       session.subject, options, args->smooth);
     const auto output = args->output.value_or(args->session / "states.csv");
@@ -180,23 +181,25 @@ int main(int argc, char** argv) {
     io::write_states_csv(output, states);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& s = result.stats;
-    std::fprintf(stderr,
-                 "armtrack fuse %s: %s%s, %zu IMU rows, %zu detections -> %zu states in %s (%.3f s)\n"
-                 "  fused %ld, gated out %ld, synthetic %ld, late %ld, dropped %ld, restarts %ld, "
-                 "camera stamps late by %.1f ms (estimated)\n",
+    std::fprintf(stderr, "armtrack fuse %s: %s%s, %zu IMU rows, %zu detections -> %zu states in %s (%.3f s)\n",
                  kVersion, method_name(method),
                  args->smooth && method != est::Method::kDeterministic ? " --smooth"
                  : args->lag_s                                         ? " --lag"
                                                                        : "",
-                 session.imu.size(), session.detections.size(), states.size(), output.c_str(), seconds,
-                 s.fused, s.rejected, s.synthetic, s.late, s.too_late, s.reinitialisations,
-                 -(args->lag_s ? result.lagged_time_offset_s : result.time_offset_s) * 1000.0);
+                 session.imu.size(), session.detections.size(), states.size(), output.c_str(), seconds);
     if (args->lag_s) {
       const auto& l = result.lagged_stats;
       std::fprintf(stderr,
                    "  lagged track: L %.3f s, %ld solves (%ld iterations), second roots tried %ld, switched "
-                   "%ld, restarts %ld\n",
-                   options.fixed_lag.lag_s, l.solves, l.iterations, l.spawned, l.switched, l.restarts);
+                   "%ld, restarts %ld, camera stamps late by %.1f ms (estimated)\n",
+                   options.fixed_lag.lag_s, l.solves, l.iterations, l.spawned, l.switched, l.restarts,
+                   -result.lagged_time_offset_s * 1000.0);
+    } else {
+      std::fprintf(stderr,
+                   "  fused %ld, gated out %ld, synthetic %ld, late %ld, dropped %ld, restarts %ld, "
+                   "camera stamps late by %.1f ms (estimated)\n",
+                   s.fused, s.rejected, s.synthetic, s.late, s.too_late, s.reinitialisations,
+                   -result.time_offset_s * 1000.0);
     }
     if (states.empty()) {
       std::fprintf(stderr, "armtrack fuse: no state: the session has no usable detection\n");

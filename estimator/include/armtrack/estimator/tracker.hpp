@@ -59,6 +59,10 @@ struct TrackerOptions {
   /// take_lagged() gives its states, each L = fixed_lag.lag_s behind the data.
   bool lagged = false;
   FixedLagOptions fixed_lag;  ///< its settings
+  /// The causal filter itself: false runs only the lagged track (`armtrack fuse --lag`, where the
+  /// causal states are not written): feed_imu() then gives no estimate, and stats() count only the
+  /// samples fed.
+  bool causal = true;
 };
 
 /// One node of the filter's history for the fixed-interval smoother: the prediction to time t and
