@@ -45,6 +45,13 @@ add_subdirectory(idl)        # armtrack_idl: the generated DDS types
 add_subdirectory(dds)        # armtrack_dds: RAII layer over the Cyclone C API
 add_subdirectory(qos)        # armtrack_qos: every QoS decision
 add_subdirectory(estimator)  # armtrack_estimator: the fusion math (Eigen + Ceres)
+if(ARMTRACK_FUZZ)
+  # The fusion math keeps its edge coverage but not libFuzzer's comparison tracing: in its Eigen
+  # loops the tracing took 43 % of the dds_samples target's time (perf), and a comparison of loop
+  # indices or of doubles is no magic value for the fuzzer to solve (the converters and gates that
+  # read the samples, in live/, keep it).
+  target_compile_options(armtrack_estimator PRIVATE -fno-sanitize-coverage=trace-cmp)
+endif()
 
 # Folders added by the areas that grow on the foundation (vision, imu, store, ...): each one with a
 # CMakeLists.txt is built, in a fixed order so that libraries come before their users.

@@ -70,9 +70,19 @@ run_one() {
   max_len=$(find "tests/fuzz/corpus/$name" -type f -printf '%s\n' | sort -n | tail -1)
   [ "${max_len:-0}" -lt 4096 ] && max_len=4096
   [ "$ci" = 1 ] && seed=(-seed="$(printf %s "$name" | cksum | cut -d' ' -f1)")
+  # A target's own libFuzzer flags, as OSS-Fuzz takes them: tests/fuzz/targets/NAME.options, lines
+  # "key = value" under [libfuzzer] (each says why in a comment).
+  local extra=() key value
+  if [ -f "tests/fuzz/targets/$name.options" ]; then
+    while IFS='=' read -r key value; do
+      key=$(echo "$key" | tr -d ' ') value=$(echo "$value" | tr -d ' ')
+      case "$key" in '' | '#'* | '['*) continue ;; esac
+      extra+=("-$key=$value")
+    done <"tests/fuzz/targets/$name.options"
+  fi
   ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
     "$BUILD_DIR/bin/armtrack-fuzz-$name" -max_total_time="$seconds" -runs="$runs" -timeout="$timeout" \
-    -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$crashes" "${seed[@]}" \
+    -rss_limit_mb=2048 -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$crashes" "${seed[@]}" "${extra[@]}" \
     "${inputs[@]}" >"$BUILD_DIR/logs/$name.log" 2>&1 || true
 }
 # An input that timed out while other targets ran beside it is run again alone, with the same
