@@ -114,6 +114,11 @@ TEST(LinkLoopback, copies_a_live_session_identically_across_a_hospital_crash) {
   h.start();
   ASSERT_EQ(home->wait(200s), 0) << read_file(d + "/home.log") << read_file(h.log);
   expect_identical(d + "/home.db", h.db);
+  // Cyclone 0.10.2 leaves Nagle's algorithm on for its connection to the hospital; the home's link
+  // found that connection among its sockets and turned it off (link/tcp_nodelay.hpp). Should a later
+  // Cyclone set TCP_NODELAY itself, this line is no longer written, and the workaround can go.
+  const std::string link_log = read_file(d + "/home-logs/home-link.log");
+  EXPECT_NE(link_log.find("TCP_NODELAY set on the connection to the hospital"), std::string::npos) << link_log;
   const std::string list = run(bin("sessions") + " list --db " + h.db);
   EXPECT_NE(list.find("complete"), std::string::npos) << list;
   EXPECT_NE(run(bin("sessions") + " list --db " + d + "/home.db").find("at the hospital"), std::string::npos);
