@@ -181,7 +181,8 @@ int main(int argc, char** argv) {
     io::write_states_csv(output, states);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& s = result.stats;
-    std::fprintf(stderr, "armtrack fuse %s: %s%s, %zu IMU rows, %zu detections -> %zu states in %s (%.3f s)\n",
+    std::fprintf(stderr,
+                 "armtrack fuse %s: %s%s, %zu IMU rows, %zu detections -> %zu states in %s (%.3f s)\n",
                  kVersion, method_name(method),
                  args->smooth && method != est::Method::kDeterministic ? " --smooth"
                  : args->lag_s                                         ? " --lag"

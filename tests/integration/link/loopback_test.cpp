@@ -118,7 +118,8 @@ TEST(LinkLoopback, copies_a_live_session_identically_across_a_hospital_crash) {
   // found that connection among its sockets and turned it off (link/tcp_nodelay.hpp). Should a later
   // Cyclone set TCP_NODELAY itself, this line is no longer written, and the workaround can go.
   const std::string link_log = read_file(d + "/home-logs/home-link.log");
-  EXPECT_NE(link_log.find("TCP_NODELAY set on the connection to the hospital"), std::string::npos) << link_log;
+  EXPECT_NE(link_log.find("TCP_NODELAY set on the connection to the hospital"), std::string::npos)
+      << link_log;
   const std::string list = run(bin("sessions") + " list --db " + h.db);
   EXPECT_NE(list.find("complete"), std::string::npos) << list;
   EXPECT_NE(run(bin("sessions") + " list --db " + d + "/home.db").find("at the hospital"), std::string::npos);

@@ -56,7 +56,8 @@ TEST(TcpNodelay, is_set_on_both_ends_of_the_port_and_nowhere_else) {
   Fd client(::socket(AF_INET, SOCK_STREAM, 0)), other_client(::socket(AF_INET, SOCK_STREAM, 0));
   ASSERT_EQ(connect_to(client, port), 0);
   ASSERT_EQ(connect_to(other_client, other), 0);
-  Fd accepted(::accept(listener.fd, nullptr, nullptr)), other_accepted(::accept(other_listener.fd, nullptr, nullptr));
+  Fd accepted(::accept(listener.fd, nullptr, nullptr)),
+      other_accepted(::accept(other_listener.fd, nullptr, nullptr));
   ASSERT_GE(accepted.fd, 0);
   ASSERT_GE(other_accepted.fd, 0);
   Fd udp(::socket(AF_INET, SOCK_DGRAM, 0));

@@ -100,7 +100,7 @@ class Forwarder {
     bool changed = true;       // the manifest differs from the one last sent
     Clock::time_point last_manifest{};
     std::map<std::string, Stream> streams;
-    std::size_t turn = 0;  // the stream whose turn it is to send (they take turns)
+    std::size_t turn = 0;              // the stream whose turn it is to send (they take turns)
     Clock::time_point next_trickle{};  // a running session: its next stream's rows not before this
   };
   struct InFlight {
