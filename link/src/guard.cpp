@@ -1,4 +1,5 @@
 #include <armtrack/link/guard.hpp>
+#include <armtrack/link/tcp_nodelay.hpp>
 
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -204,8 +205,7 @@ void Guard::Impl::accept_all() {
       continue;
     }
     // What Cyclone sends back (acknowledgements, heartbeats) goes at once, as on its own sockets.
-    const int one = 1;
-    ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    set_tcp_nodelay(fd);
     c.id = next_id++;
     c.client = fd;
     c.opened = c.last = Clock::now();
@@ -223,8 +223,7 @@ bool Guard::Impl::connect_backend(Conn& c) {
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<std::uint16_t>(o.backend_port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  const int one = 1;
-  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+  set_tcp_nodelay(fd);
   if (fd < 0 || (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 && errno != EINPROGRESS)) {
     if (fd >= 0) ::close(fd);
     return false;

@@ -31,6 +31,11 @@ bool is_tcp_on(int fd, int port) {
 
 }  // namespace
 
+bool set_tcp_nodelay(int fd) {
+  const int on = 1;
+  return ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &on, sizeof on) == 0;
+}
+
 std::size_t set_tcp_nodelay_on_port(int port) {
   DIR* d = ::opendir("/proc/self/fd");
   if (d == nullptr) return 0;
@@ -43,8 +48,7 @@ std::size_t set_tcp_nodelay_on_port(int port) {
     int on = 0;
     socklen_t len = sizeof on;
     if (::getsockopt(static_cast<int>(fd), IPPROTO_TCP, TCP_NODELAY, &on, &len) != 0 || on != 0) continue;
-    on = 1;
-    if (::setsockopt(static_cast<int>(fd), IPPROTO_TCP, TCP_NODELAY, &on, sizeof on) == 0) ++set;
+    if (set_tcp_nodelay(static_cast<int>(fd))) ++set;
   }
   ::closedir(d);
   return set;

@@ -17,4 +17,7 @@ namespace armtrack::link {
 /// socket, or one closed meanwhile, is left alone).
 std::size_t set_tcp_nodelay_on_port(int port);
 
+/// TCP_NODELAY on one socket of our own (the guard's). Returns whether it was set.
+bool set_tcp_nodelay(int fd);
+
 }  // namespace armtrack::link
